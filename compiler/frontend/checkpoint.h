@@ -1,0 +1,60 @@
+// Checkpoints: named tensors read from safetensors (and PyTorch .pt) files, and the validating
+// accessor model builders take weights through.
+#pragma once
+
+#include <map>
+#include <ostream>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "ir/tensor.h"
+
+namespace frontend {
+
+struct Checkpoint {
+  std::string path;                              // where it was read from, for messages
+  std::map<std::string, ir::Tensor> tensors;     // by state_dict key
+  std::map<std::string, std::string> metadata;   // safetensors "__metadata__" (string -> string)
+};
+
+// Reads a safetensors file, validating everything: header length bound, header JSON, dtype
+// strings, offsets contiguous and in range, byte size = shape x dtype, data ending at EOF.
+// F32, F16, BF16, F64, I8, I32, I64 (and U8) are read and converted to double. Throws ir::Error
+// naming the file and what is wrong.
+Checkpoint read_safetensors(const std::string& path);
+
+// Writes tensors as safetensors, each stored with its own Tensor::dtype, keys sorted, through a
+// temporary file renamed into place. `metadata` goes to "__metadata__".
+void write_safetensors(const std::string& path, const std::map<std::string, ir::Tensor>& tensors,
+                       const std::map<std::string, std::string>& metadata = {});
+
+// Reads a checkpoint by its extension (.safetensors; .pt/.pth once supported).
+Checkpoint read_checkpoint(const std::string& path);
+
+// Hands out a checkpoint's tensors to a model builder, checking each request.
+class CheckpointReader {
+ public:
+  explicit CheckpointReader(const Checkpoint& checkpoint);
+
+  bool has(const std::string& key) const;
+  // The tensor `key`, which must have exactly `shape` and only finite values. Errors name the
+  // key and the file: a missing key lists the closest existing names; a wrong shape gives the
+  // expected and the found shape; a NaN or Inf gives the first bad index.
+  const ir::Tensor& take(const std::string& key, const ir::Shape& shape);
+  // Keys of the checkpoint that no take() asked for.
+  std::vector<std::string> unused_keys() const;
+  // Unused keys are an error under `strict` (ir::Error listing them), else a warning line each
+  // on `warnings`. Keys ending in "num_batches_tracked" are always ignored.
+  void finish(bool strict, std::ostream& warnings) const;
+
+ private:
+  const Checkpoint& checkpoint_;
+  std::set<std::string> taken_;
+};
+
+// The up to `count` keys of `keys` closest to `key` by edit distance, closest first.
+std::vector<std::string> closest_names(const std::string& key,
+                                       const std::vector<std::string>& keys, size_t count = 5);
+
+}  // namespace frontend

@@ -1,0 +1,127 @@
+// The spike-graph IR: values with a domain and a timing, nodes in topological order, and the
+// parameters (weights) they read. docs/ir.md gives every op's exact semantics.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "ir/tensor.h"
+
+namespace ir {
+
+// What a value is; the domain decides cost (AC vs MAC) and traffic (spike vs value packets).
+enum class Domain {
+  spike,  // binary {0,1} per timestep
+  count,  // non-negative integer n times the value's `unit` (multispike outputs, spike products)
+  real,   // continuous
+  token,  // integer ids
+};
+
+// Whether a value differs per timestep (timed) or is the same for every timestep (static).
+enum class Timing { timed, fixed };
+
+enum class Op {
+  input,         // a graph input, bound by name at run time
+  constant,      // a parameter tensor as a value
+  conv2d,        // 2-D convolution of [C,H,W], with groups and per-channel pad values
+  linear,        // y = x W^T + b over the last axis
+  batchnorm,     // eval-mode batch normalisation along `axis`
+  layernorm,     // over the last axis, weight and bias
+  rmsnorm,       // over the last axis, weight only
+  embedding,     // token ids -> rows of a table
+  orthogonal,    // x times an (optionally block-diagonal) orthogonal transform H or H^T
+  lif,           // leaky integrate-and-fire neuron, multi-step, state reset per forward
+  multispike,    // SDT-V3 multi-level spike: n = round_half_even(clamp(x, 0, D))
+  add,           // elementwise sum of two values of one shape
+  scale,         // x times a scalar `factor`, or times a per-channel parameter along the last axis
+  concat,        // along `axis`
+  slice,         // along `axis`: [start, start + length)
+  reshape,       // same elements, new shape
+  transpose,     // permutation `perm` of the axes
+  qk_matmul,     // attention scores per head: [Nq, h*c] x [Nk, h*c]^T -> [h, Nq, Nk]
+  sv_matmul,     // scores times values per head: [h, Nq, Nk] x [Nk, h*c] -> [Nq, h*c]
+  key_mask,      // zero the score columns of invalid keys: [h, Nq, Nk] with a [Nk] 0/1 mask
+  wta_topk,      // row-wise multi-winner selection (Eq. wta_selection) -> 0/1 mask
+  mean_t,        // mean over the T timesteps: timed -> fixed
+  tanh,          // elementwise tanh
+};
+
+const char* op_name(Op op);
+std::optional<Op> op_from_name(const std::string& name);
+
+using AttrValue = std::variant<bool, int64_t, double, std::string, std::vector<int64_t>,
+                               std::vector<double>>;
+
+// Named attributes of a node (stride, eps, tau, ...).
+class Attrs {
+ public:
+  void set(const std::string& key, AttrValue value) { values_[key] = std::move(value); }
+  bool has(const std::string& key) const { return values_.count(key) != 0; }
+  // Typed getters: throw ir::Error naming the key when it is missing or of another type.
+  bool get_bool(const std::string& key) const;
+  int64_t get_int(const std::string& key) const;
+  double get_float(const std::string& key) const;
+  const std::string& get_string(const std::string& key) const;
+  const std::vector<int64_t>& get_ints(const std::string& key) const;
+  const std::vector<double>& get_floats(const std::string& key) const;
+  // Getters with a default for optional attributes.
+  bool get_bool(const std::string& key, bool fallback) const;
+  int64_t get_int(const std::string& key, int64_t fallback) const;
+  double get_float(const std::string& key, double fallback) const;
+  const std::map<std::string, AttrValue>& all() const { return values_; }
+
+ private:
+  std::map<std::string, AttrValue> values_;
+};
+
+using ValueId = int32_t;
+
+struct Value {
+  std::string name;  // unique, e.g. "sve.block3.0.attn.q"
+  Shape shape;       // per timestep
+  Domain domain = Domain::real;
+  Timing timing = Timing::fixed;
+  double unit = 1.0;  // count domain: the value is n * unit with n a non-negative integer
+  ValueId producer_node = -1;  // index into Graph::nodes, -1 for none
+};
+
+struct Node {
+  Op op = Op::input;
+  std::string name;  // module path in checkpoint naming, e.g. "sve.downsample1_1.encode_conv"
+  std::vector<ValueId> inputs;
+  std::vector<ValueId> outputs;
+  Attrs attrs;
+  // Role -> parameter key, e.g. "weight" -> "sve.downsample1_1.encode_conv.weight".
+  std::map<std::string, std::string> params;
+  // The module this node belongs to for reports: "sve", "sie", "projections", "mwsf",
+  // "state_enc", "spike_act".
+  std::string module;
+};
+
+struct Graph {
+  std::string model;  // config name, e.g. "libero"
+  int64_t timesteps = 4;
+  std::vector<Value> values;
+  std::vector<Node> nodes;  // topological order
+  std::map<std::string, Tensor> params;
+  std::vector<ValueId> inputs;   // values produced by Op::input nodes
+  std::vector<ValueId> outputs;  // graph outputs (the action chunk first)
+
+  // Adds a value and returns its id. Names must be unique.
+  ValueId add_value(Value value);
+  // Appends a node; sets producer_node of its outputs. Returns the node index.
+  int32_t add_node(Node node);
+  const Value& value(ValueId id) const { return values.at(static_cast<size_t>(id)); }
+  Value& value(ValueId id) { return values.at(static_cast<size_t>(id)); }
+  // The value with this name, or -1.
+  ValueId find_value(const std::string& name) const;
+  const Tensor& param(const std::string& key) const;  // throws ir::Error naming the key
+  // Number of parameter elements referenced by nodes (each key once).
+  int64_t parameter_count() const;
+};
+
+}  // namespace ir

@@ -1,0 +1,30 @@
+#include "test_paths.h"
+
+#include <cstdlib>
+#include <filesystem>
+#include <random>
+
+namespace testing_paths {
+
+std::string source_dir() { return NEUROTILE_SOURCE_DIR; }
+std::string neurotile_binary() { return NEUROTILE_BINARY; }
+
+std::optional<std::string> shared_data_dir() {
+  namespace fs = std::filesystem;
+  if (const char* env = std::getenv("NEUROTILE_SHARED_DATA"))
+    if (fs::is_directory(env)) return std::string(env);
+  fs::path candidate = fs::path(source_dir()).parent_path() / "shared" / "data";
+  if (fs::is_directory(candidate)) return candidate.string();
+  return std::nullopt;
+}
+
+std::string temp_dir(const std::string& tag) {
+  namespace fs = std::filesystem;
+  std::random_device rd;
+  fs::path dir = fs::temp_directory_path() /
+                 ("neurotile-test-" + tag + "-" + std::to_string(rd()) + std::to_string(rd()));
+  fs::create_directories(dir);
+  return dir.string();
+}
+
+}  // namespace testing_paths

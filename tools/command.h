@@ -1,0 +1,12 @@
+// Every subcommand of the `neurotile` CLI registers itself through one of these functions.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace tools {
+
+void add_init_checkpoint_command(CLI::App& app);
+void add_inspect_command(CLI::App& app);
+void add_eval_command(CLI::App& app);
+
+}  // namespace tools

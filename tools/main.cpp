@@ -1,0 +1,26 @@
+// neurotile: compile a Spike-driven VLA checkpoint onto neurocore tiles and simulate it.
+#include <cstdio>
+#include <exception>
+
+#include <fmt/core.h>
+
+#include "ir/error.h"
+#include "tools/command.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"neurotile: a compiler and event-driven simulator for neuromorphic hardware, "
+               "for the Spike-driven Vision-Language-Action model"};
+  app.require_subcommand(1);
+  tools::add_init_checkpoint_command(app);
+  tools::add_inspect_command(app);
+  tools::add_eval_command(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "neurotile: error: {}\n", e.what());
+    return 1;
+  }
+  return 0;
+}
