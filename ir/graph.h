@@ -47,6 +47,7 @@ enum class Op {
   key_mask,      // zero the score columns of invalid keys: [h, Nq, Nk] with a [Nk] 0/1 mask
   wta_topk,      // row-wise multi-winner selection (Eq. wta_selection) -> 0/1 mask
   mean_t,        // mean over the T timesteps: timed -> fixed
+  mean_axis,     // mean over one axis (global average pooling of a classifier head)
   tanh,          // elementwise tanh
 };
 
