@@ -9,7 +9,7 @@
 namespace ir {
 namespace {
 
-constexpr std::array<std::pair<Op, const char*>, 24> kOpNames{{
+constexpr std::array<std::pair<Op, const char*>, 25> kOpNames{{
     {Op::input, "input"},         {Op::constant, "constant"},   {Op::conv2d, "conv2d"},
     {Op::linear, "linear"},       {Op::batchnorm, "batchnorm"}, {Op::layernorm, "layernorm"},
     {Op::rmsnorm, "rmsnorm"},     {Op::embedding, "embedding"}, {Op::orthogonal, "orthogonal"},
@@ -17,7 +17,7 @@ constexpr std::array<std::pair<Op, const char*>, 24> kOpNames{{
     {Op::scale, "scale"},         {Op::concat, "concat"},       {Op::slice, "slice"},
     {Op::reshape, "reshape"},     {Op::transpose, "transpose"}, {Op::qk_matmul, "qk_matmul"},
     {Op::sv_matmul, "sv_matmul"}, {Op::key_mask, "key_mask"},   {Op::wta_topk, "wta_topk"},
-    {Op::mean_t, "mean_t"},       {Op::tanh, "tanh"},           {Op::mean_axis, "mean_axis"},
+    {Op::mean_t, "mean_t"},       {Op::tanh, "tanh"},           {Op::mean_axis, "mean_axis"},   {Op::normalize, "normalize"},
 }};
 
 template <class T>

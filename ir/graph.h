@@ -30,6 +30,7 @@ enum class Op {
   conv2d,        // 2-D convolution of [C,H,W], with groups and per-channel pad values
   linear,        // y = x W^T + b over the last axis
   batchnorm,     // eval-mode batch normalisation along `axis`
+  normalize,     // (x - mean[c]) / std[c] along `axis`: image normalisation before folding
   layernorm,     // over the last axis, weight and bias
   rmsnorm,       // over the last axis, weight only
   embedding,     // token ids -> rows of a table
