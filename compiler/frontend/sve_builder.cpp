@@ -1,6 +1,7 @@
 // SVE: the SDT-V3 Efficient_Spiking_Transformer layout (MODEL.md, SVE), keys under "sve." equal
 // to the public model's. Every value here is fixed over T: the image is static and multispike
 // neurons have no membrane, so the whole encoder runs once per observation.
+#include <cmath>
 #include <string>
 
 #include "compiler/frontend/vla_builder.h"

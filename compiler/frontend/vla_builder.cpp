@@ -30,6 +30,22 @@ ValueId image_input(GraphBuilder& b, const ModelConfig& c, const std::string& na
   return b.input(name, {c.sve->in_channels, s, s}, Domain::real);
 }
 
+// Puts the nodes of two identical, independent node ranges [a, b) and [b, e) in alternating
+// order (still topological: neither range reads the other). Same-depth layers of the two SVE
+// views are then next to each other, so calibration sees both views of a shared layer at once.
+void interleave(ir::Graph& g, size_t a, size_t b, size_t e) {
+  if (e - b != b - a) return;
+  std::vector<ir::Node> nodes(g.nodes.begin(), g.nodes.begin() + static_cast<std::ptrdiff_t>(a));
+  for (size_t i = 0; i < b - a; ++i) {
+    nodes.push_back(std::move(g.nodes[a + i]));
+    nodes.push_back(std::move(g.nodes[b + i]));
+  }
+  for (size_t i = e; i < g.nodes.size(); ++i) nodes.push_back(std::move(g.nodes[i]));
+  g.nodes = std::move(nodes);
+  for (size_t i = 0; i < g.nodes.size(); ++i)
+    for (ValueId out : g.nodes[i].outputs) g.value(out).producer_node = static_cast<int32_t>(i);
+}
+
 void build_vla(GraphBuilder& b, ir::Graph& g, const ModelConfig& c, ParamSource& params) {
   std::vector<ValueId> views{image_input(b, c, "image_main")};
   if (c.sve->views == 2) views.push_back(image_input(b, c, "image_wrist"));
@@ -39,8 +55,12 @@ void build_vla(GraphBuilder& b, ir::Graph& g, const ModelConfig& c, ParamSource&
   // Eq. (sve_encoding): Z_v = BN(Linear_v([Z_main; Z_wrist])), static over T.
   std::vector<ValueId> features;
   const char* view_names[] = {"main", "wrist"};
-  for (size_t i = 0; i < views.size(); ++i)
+  std::vector<size_t> starts;
+  for (size_t i = 0; i < views.size(); ++i) {
+    starts.push_back(g.nodes.size());
     features.push_back(build_sve_view(b, c, views[i], view_names[i]));
+  }
+  if (views.size() == 2) interleave(g, starts[0], starts[1], g.nodes.size());
   b.set_module("projections");
   const ValueId z_sve = features.size() == 1 ? features[0] : b.concat(features, 0, "sve.output");
   const ValueId z_v = linear_bn(b, c, z_sve, "vision_proj", c.sve->out_channels, c.d, "z_v");

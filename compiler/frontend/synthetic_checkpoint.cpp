@@ -1,0 +1,148 @@
+#include "compiler/frontend/synthetic_checkpoint.h"
+
+#include <algorithm>
+#include <memory>
+#include <set>
+
+#include "compiler/frontend/rate_calibration.h"
+#include "compiler/frontend/synthetic_weights.h"
+#include "ir/cost.h"
+#include "compiler/frontend/vla_builder.h"
+#include "ir/error.h"
+#include "runtime/default_vocabulary.h"
+#include "runtime/observation.h"
+
+namespace frontend {
+namespace {
+
+// Per-channel mean and biased variance of a trace over every position and timestep.
+void accumulate_channel_stats(const ir::Trace& x, int64_t axis, std::vector<double>& sum,
+                              std::vector<double>& sum_sq, double& count) {
+  const ir::Shape& s = x.shape;
+  const int64_t rank = static_cast<int64_t>(s.size());
+  const int64_t a = axis < 0 ? rank + axis : axis;
+  int64_t inner = 1;
+  for (int64_t i = a + 1; i < rank; ++i) inner *= s[static_cast<size_t>(i)];
+  const int64_t channels = s[static_cast<size_t>(a)];
+  for (const std::vector<double>& step : x.steps) {
+    const int64_t outer = static_cast<int64_t>(step.size()) / (channels * inner);
+    for (int64_t o = 0; o < outer; ++o)
+      for (int64_t c = 0; c < channels; ++c)
+        for (int64_t i = 0; i < inner; ++i) {
+          const double v = step[static_cast<size_t>((o * channels + c) * inner + i)];
+          sum[static_cast<size_t>(c)] += v;
+          sum_sq[static_cast<size_t>(c)] += v * v;
+        }
+    count += static_cast<double>(outer * inner);
+  }
+}
+
+}  // namespace
+
+std::vector<ir::Inputs> calibration_inputs(const ModelConfig& config, uint64_t seed,
+                                           int64_t observations) {
+  runtime::ObservationSpec spec;
+  spec.views = config.sve ? config.sve->views : 1;
+  spec.image_size = config.sve ? config.sve->image_size : 224;
+  spec.state_dim = config.state_dim;
+  const runtime::WordPiece vocabulary = runtime::default_vocabulary();
+  std::vector<ir::Inputs> inputs;
+  for (int64_t o = 0; o < observations; ++o) {
+    const runtime::Observation obs = runtime::synthetic_observation(
+        spec, seed * 1000003ull + 7919ull * static_cast<uint64_t>(o + 1));
+    inputs.push_back(runtime::bind_observation(obs, vocabulary, spec, config.text_tokens));
+  }
+  return inputs;
+}
+
+void calibrate_batchnorm(ir::Graph& graph, const std::vector<ir::Inputs>& inputs,
+                         const Progress& progress) {
+  std::vector<std::unique_ptr<ir::Interpreter>> runs;
+  ir::RunOptions options;
+  options.precision = ir::Precision::f32;
+  options.keep = values_to_keep(graph);
+  for (const ir::Inputs& in : inputs) {
+    runs.push_back(std::make_unique<ir::Interpreter>(graph, options));
+    runs.back()->bind(in);
+  }
+  std::vector<ir::Interpreter*> run_ptrs;
+  for (const auto& run : runs) run_ptrs.push_back(run.get());
+  std::set<std::string> calibrated;  // BN statistics shared by two SVE views: the first sets them
+  const auto total = static_cast<int64_t>(graph.nodes.size());
+  for (int32_t i = 0; i < static_cast<int32_t>(graph.nodes.size()); ++i) {
+    const ir::Node& node = graph.nodes[static_cast<size_t>(i)];
+    if (ir::is_neuron(node.op)) calibrate_neuron(graph, i, run_ptrs);
+    if (node.op == ir::Op::batchnorm && calibrated.insert(node.params.at("running_mean")).second) {
+      const ir::Tensor& mean = graph.param(node.params.at("running_mean"));
+      const size_t channels = mean.data.size();
+      std::vector<double> sum(channels, 0.0), sum_sq(channels, 0.0);
+      double count = 0;
+      for (const auto& run : runs)
+        accumulate_channel_stats(run->value(node.inputs[0]), node.attrs.get_int("axis"), sum,
+                                 sum_sq, count);
+      ir::Tensor& m = graph.params.at(node.params.at("running_mean"));
+      ir::Tensor& v = graph.params.at(node.params.at("running_var"));
+      for (size_t c = 0; c < channels; ++c) {
+        const double mu = sum[c] / count;
+        const double var = std::max(sum_sq[c] / count - mu * mu, 0.0);
+        m.data[c] = static_cast<double>(static_cast<float>(mu));
+        // A constant channel (a silent input) keeps unit variance instead of exploding.
+        v.data[c] = static_cast<double>(static_cast<float>(var > 1e-8 ? var : 1.0));
+      }
+    }
+    for (const auto& run : runs) run->run_node(i);
+    if (progress && (i % 64 == 0 || i + 1 == total)) progress("calibrating", i + 1, total);
+  }
+}
+
+std::vector<LayerFiring> measure_firing(const ir::Graph& graph,
+                                        const std::vector<ir::Inputs>& inputs) {
+  std::vector<LayerFiring> firing;
+  for (size_t o = 0; o < inputs.size(); ++o) {
+    ir::RunOptions options;
+    const ir::RunResult result = ir::run(graph, inputs[o], options);
+    size_t layer = 0;
+    for (size_t i = 0; i < graph.nodes.size(); ++i) {
+      const ir::Node& node = graph.nodes[i];
+      if (node.op != ir::Op::lif && node.op != ir::Op::multispike) continue;
+      const double rate = result.node_stats[i].firing_rate;
+      if (o == 0) {
+        firing.push_back({graph.value(node.outputs[0]).name, node.module, ir::op_name(node.op),
+                          0.0, rate, rate});
+      }
+      LayerFiring& f = firing[layer++];
+      f.firing_rate += rate / static_cast<double>(inputs.size());
+      f.min_rate = std::min(f.min_rate, rate);
+      f.max_rate = std::max(f.max_rate, rate);
+    }
+  }
+  return firing;
+}
+
+SyntheticCheckpoint make_synthetic_checkpoint(const ModelConfig& config, uint64_t seed,
+                                              int64_t observations, SieForm sie_form,
+                                              const Progress& progress) {
+  if (observations < 1) throw ir::Error("calibration needs at least one observation");
+  SyntheticParams params(seed, sie_form == SieForm::training);
+  ir::Graph graph = build_model(config, params);
+
+  std::vector<ir::Inputs> inputs = calibration_inputs(config, seed, observations);
+  for (ir::Inputs& in : inputs) in = ir::select_inputs(graph, std::move(in));
+  calibrate_batchnorm(graph, inputs, progress);
+
+  SyntheticCheckpoint out;
+  if (progress) progress("measuring firing rates", 0, 1);
+  out.firing = measure_firing(graph, inputs);
+  for (auto& [key, tensor] : params.tensors()) {
+    ir::Tensor t = tensor;
+    t.data = graph.param(key).data;
+    out.tensors.emplace(key, std::move(t));
+  }
+  out.metadata["format"] = "neurotile-vla-1";
+  out.metadata["config"] = config.json_text;
+  out.metadata["seed"] = std::to_string(seed);
+  out.metadata["sie_form"] = sie_form == SieForm::training ? "training" : "fused";
+  return out;
+}
+
+}  // namespace frontend

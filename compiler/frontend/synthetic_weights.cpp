@@ -1,0 +1,134 @@
+#include "compiler/frontend/synthetic_weights.h"
+
+#include <cmath>
+#include <numeric>
+
+#include "ir/error.h"
+
+namespace frontend {
+
+double Random::uniform() {
+  // 53 random bits -> [0, 1), the same on every platform.
+  return static_cast<double>(engine_() >> 11) * 0x1.0p-53;
+}
+
+double Random::uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
+
+double Random::normal() {
+  const double u1 = 1.0 - uniform();  // (0, 1]
+  const double u2 = uniform();
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+}
+
+uint64_t Random::below(uint64_t n) { return n == 0 ? 0 : engine_() % n; }
+
+namespace {
+
+// A per-key stream, so a tensor does not change when another tensor is added to the model.
+uint64_t key_seed(uint64_t seed, const std::string& key) {
+  uint64_t h = 1469598103934665603ull ^ seed;
+  for (unsigned char ch : key) h = (h ^ ch) * 1099511628211ull;
+  return h;
+}
+
+int64_t fan_in(const ir::Shape& shape) {
+  int64_t f = 1;
+  for (size_t i = 1; i < shape.size(); ++i) f *= shape[i];
+  return std::max<int64_t>(f, 1);
+}
+
+}  // namespace
+
+ir::Tensor randomized_hadamard(int64_t n, Random& random) {
+  int64_t block = 1;
+  while (n % (block * 2) == 0) block *= 2;
+  ir::Tensor t = ir::make_tensor({n, n});
+  const double norm = 1.0 / std::sqrt(static_cast<double>(block));
+  std::vector<int64_t> perm(static_cast<size_t>(n));
+  std::iota(perm.begin(), perm.end(), 0);
+  for (int64_t i = n - 1; i > 0; --i)
+    std::swap(perm[static_cast<size_t>(i)],
+              perm[random.below(static_cast<uint64_t>(i + 1))]);
+  std::vector<double> row_sign(static_cast<size_t>(n)), col_sign(static_cast<size_t>(n));
+  for (auto& s : row_sign) s = random.uniform() < 0.5 ? -1.0 : 1.0;
+  for (auto& s : col_sign) s = random.uniform() < 0.5 ? -1.0 : 1.0;
+  for (int64_t i = 0; i < n; ++i) {
+    for (int64_t j = 0; j < n; ++j) {
+      const int64_t pj = perm[static_cast<size_t>(j)];
+      if (i / block != pj / block) continue;
+      // Sylvester Hadamard entry: (-1)^popcount(a & b).
+      const int sign = __builtin_popcountll(static_cast<uint64_t>((i % block) & (pj % block))) & 1;
+      t.data[static_cast<size_t>(i * n + j)] =
+          (sign ? -1.0 : 1.0) * norm * row_sign[static_cast<size_t>(i)] *
+          col_sign[static_cast<size_t>(j)];
+    }
+  }
+  return t;
+}
+
+SyntheticParams::SyntheticParams(uint64_t seed, bool sie_training_form)
+    : seed_(seed), sie_training_form_(sie_training_form) {}
+
+bool SyntheticParams::has(const std::string& key) const {
+  // The builder asks for H2 to learn the SIE form.
+  if (key.ends_with(".attention.H2")) return sie_training_form_;
+  return true;
+}
+
+ir::Tensor SyntheticParams::take(const std::string& key, const ir::Shape& shape, ParamRole role) {
+  auto it = tensors_.find(key);
+  if (it != tensors_.end()) {
+    if (it->second.shape != shape)
+      throw ir::Error("synthetic weight '" + key + "' requested as " + ir::shape_string(shape) +
+                      " and as " + ir::shape_string(it->second.shape));
+    return it->second;
+  }
+  ir::Tensor t = make(key, shape, role);
+  // Stored as float32 numbers, as a trained checkpoint would be.
+  for (double& v : t.data) v = static_cast<double>(static_cast<float>(v));
+  tensors_.emplace(key, t);
+  return t;
+}
+
+ir::Tensor SyntheticParams::make(const std::string& key, const ir::Shape& shape, ParamRole role) {
+  Random random(key_seed(seed_, key));
+  ir::Tensor t = ir::make_tensor(shape);
+  auto fill = [&](auto draw) {
+    for (double& v : t.data) v = draw();
+  };
+  switch (role) {
+    case ParamRole::conv_weight:
+    case ParamRole::linear_weight: {
+      const double std = 1.0 / std::sqrt(static_cast<double>(fan_in(shape)));
+      fill([&] { return std * random.normal(); });
+      break;
+    }
+    case ParamRole::bias: fill([&] { return random.uniform(-0.05, 0.05); }); break;
+    case ParamRole::bn_weight: fill([&] { return random.uniform(0.8, 1.2); }); break;
+    case ParamRole::bn_residual_weight: fill([&] { return random.uniform(0.08, 0.12); }); break;
+    case ParamRole::bn_bias: fill([&] { return random.uniform(-0.1, 0.1); }); break;
+    case ParamRole::bn_mean: break;
+    case ParamRole::bn_var: fill([] { return 1.0; }); break;
+    case ParamRole::norm_weight: fill([&] { return random.uniform(0.9, 1.1); }); break;
+    case ParamRole::norm_bias: break;
+    case ParamRole::embedding: fill([&] { return random.normal(); }); break;
+    case ParamRole::gamma: fill([&] { return random.uniform(0.2, 0.6); }); break;
+    case ParamRole::action_tokens: fill([&] { return 1.2 * random.normal(); }); break;
+    case ParamRole::orthogonal: {
+      if (shape.size() == 2) {
+        t = randomized_hadamard(shape[0], random);
+      } else {
+        const int64_t n = shape[1];
+        for (int64_t b = 0; b < shape[0]; ++b) {
+          const ir::Tensor block = randomized_hadamard(n, random);
+          std::copy(block.data.begin(), block.data.end(),
+                    t.data.begin() + static_cast<std::ptrdiff_t>(b * n * n));
+        }
+      }
+      break;
+    }
+  }
+  return t;
+}
+
+}  // namespace frontend

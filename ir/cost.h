@@ -1,0 +1,20 @@
+// Static cost facts of a node (docs/ir.md, "Counting"): how often it executes per forward pass
+// and how many dense MACs one execution of a synaptic op has (M_l of Eq. layer_sops).
+#pragma once
+
+#include <cstdint>
+
+#include "ir/graph.h"
+
+namespace ir {
+
+// conv2d, linear, orthogonal, qk_matmul, sv_matmul.
+bool is_synaptic(Op op);
+// lif, multispike.
+bool is_neuron(Op op);
+// 1 for a node whose output is fixed, T for a timed one.
+int64_t executions(const Graph& graph, const Node& node);
+// Dense MACs of one execution of a synaptic node; 0 for other ops.
+double dense_macs_per_execution(const Graph& graph, const Node& node);
+
+}  // namespace ir
