@@ -32,6 +32,10 @@ struct Trace {
 // Graph inputs by input-value name ("image_main", "tokens", "attention_mask", "state", ...).
 using Inputs = std::map<std::string, Tensor>;
 
+// The entries of `inputs` that `graph` has inputs for (a sub-model takes only some of an
+// observation's inputs).
+Inputs select_inputs(const Graph& graph, Inputs inputs);
+
 // What one node did over one forward pass. Counting follows the paper's appendix
 // (Eq. layer_sops) and MODEL.md "Counting":
 //  - synaptic ops (conv2d, linear, orthogonal, qk_matmul, sv_matmul): an input in the spike or
@@ -80,6 +84,10 @@ class Interpreter {
   void run_all();
   // The value computed so far; throws if it has not been computed yet.
   const Trace& value(ValueId id) const;
+  // Whether the value has been computed and is still held (not released after its last use).
+  bool ready(ValueId id) const { return ready_.at(static_cast<size_t>(id)); }
+  // The value computed so far, for a caller that changes it between nodes (calibration).
+  Trace& mutable_value(ValueId id) { return const_cast<Trace&>(value(id)); }
   // Collects outputs, kept values and stats.
   RunResult finish();
 

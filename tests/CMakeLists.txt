@@ -1,9 +1,9 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# One test binary per source folder; every *_test.cpp below it belongs to it.
+# One test binary per source folder; every .cpp below it (tests and their helpers) belongs to it.
 function(neurotile_test_suite name dir)
-  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*_test.cpp)
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
   if(NOT sources)
     return()
   endif()
@@ -11,8 +11,11 @@ function(neurotile_test_suite name dir)
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     NEUROTILE_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-    NEUROTILE_BINARY="$<TARGET_FILE:neurotile>")
-  add_dependencies(${name} neurotile)
+    NEUROTILE_BINARY="$<TARGET_FILE:neurotile>"
+    $<$<BOOL:${NEUROTILE_SANITIZE}>:NEUROTILE_SANITIZED>)
+  if(name STREQUAL "tools_tests")
+    add_dependencies(${name} neurotile)  # they run the CLI
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
 endfunction()
 
@@ -20,3 +23,25 @@ neurotile_test_suite(ir_tests ir neurotile_ir)
 neurotile_test_suite(runtime_tests runtime neurotile_runtime)
 neurotile_test_suite(compiler_tests compiler neurotile_compiler)
 neurotile_test_suite(tools_tests tools neurotile_compiler)
+
+# The PyTorch twin's own tests, and the twin against the float interpreter (models/torch/).
+find_program(DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(DEBIAN_PYTHON)
+  add_test(NAME torch_twin_unittests
+           COMMAND ${DEBIAN_PYTHON} -m unittest discover -s ${CMAKE_SOURCE_DIR}/models/torch/tests)
+  set(cross_check ${DEBIAN_PYTHON} ${CMAKE_SOURCE_DIR}/models/torch/cross_check.py
+      --neurotile $<TARGET_FILE:neurotile>)
+  foreach(seed 1 2 3)
+    add_test(NAME torch_cross_check_tiny_f64_seed${seed}
+             COMMAND ${cross_check} --model tiny --seed ${seed} --precision f64)
+  endforeach()
+  add_test(NAME torch_cross_check_tiny_f32_teacher_forced
+           COMMAND ${cross_check} --model tiny --seed 1 --precision f32)
+  add_test(NAME torch_cross_check_libero_f64
+           COMMAND ${cross_check} --model libero --seed 1 --precision f64 --sie-form fused)
+  add_test(NAME torch_cross_check_libero_f32_teacher_forced
+           COMMAND ${cross_check} --model libero --seed 2 --precision f32 --sie-form fused)
+  set_tests_properties(torch_cross_check_libero_f64 torch_cross_check_libero_f32_teacher_forced
+                       PROPERTIES LABELS heavy TIMEOUT 1200)
+  set_tests_properties(torch_twin_unittests PROPERTIES TIMEOUT 600)
+endif()

@@ -9,6 +9,14 @@ namespace testing_paths {
 std::string source_dir() { return NEUROTILE_SOURCE_DIR; }
 std::string neurotile_binary() { return NEUROTILE_BINARY; }
 
+bool paper_sized_tests_enabled() {
+#ifdef NEUROTILE_SANITIZED
+  return false;
+#else
+  return true;
+#endif
+}
+
 std::optional<std::string> shared_data_dir() {
   namespace fs = std::filesystem;
   if (const char* env = std::getenv("NEUROTILE_SHARED_DATA"))

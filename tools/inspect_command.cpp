@@ -34,6 +34,15 @@ std::optional<PaperFigures> paper_figures(const std::string& model) {
   return std::nullopt;
 }
 
+// Parameters of SmoothSpike's per-layer transforms H2 [h, h] and H3 [B, mlp/B, mlp/B].
+double training_form_extra(const frontend::ModelConfig& c) {
+  if (!c.sie) return 0;
+  const double h = static_cast<double>(c.sie->hidden);
+  const double block = static_cast<double>(c.sie->mlp / c.sie->h3_blocks);
+  return static_cast<double>(c.sie->layers) *
+         (h * h + static_cast<double>(c.sie->h3_blocks) * block * block);
+}
+
 void run_inspect(const InspectArgs& a) {
   if (a.checkpoint.empty() && a.model.empty())
     throw ir::Error("inspect needs a checkpoint file or --model NAME");
@@ -44,7 +53,8 @@ void run_inspect(const InspectArgs& a) {
                                   a.strict, std::cerr);
   } else {
     loaded.config = frontend::load_model_config(a.model);
-    frontend::SyntheticParams shapes_only(0, true);
+    // A config alone is counted in the fused inference form: what runs once H~ is folded.
+    frontend::SyntheticParams shapes_only(0, false);
     loaded.graph = frontend::build_model(loaded.config, shapes_only);
   }
   const ModelSummary s = summarize(loaded.graph);
@@ -73,13 +83,23 @@ void run_inspect(const InspectArgs& a) {
                "G dense MACs\n",
                paper->params / 1e9, paper->gflops, s.total.params / 1e9,
                s.total.dense_macs / 1e9);
+    const double per_step = sie / static_cast<double>(loaded.config.T);
     fmt::print(
-        "  why they differ: the paper does not say how it counts. Here every synaptic product\n"
-        "  is counted once per actual execution: the SVE runs once per view ({:.2f} G, static:\n"
-        "  multispike neurons have no membrane), the SIE runs T = {} times over {} tokens\n"
-        "  ({:.2f} G, its embedding product once), MWSF and SpikeACT T times; attention\n"
-        "  products (QK^T, scores x V) are included as dense MACs.\n",
-        sve / 1e9, loaded.config.T, loaded.config.text_tokens, sie / 1e9);
+        "  how to read the difference: the paper does not say what it counts. Here every\n"
+        "  synaptic product counts once per actual execution (Eq. layer_sops): the SVE runs once\n"
+        "  per view because multispike neurons have no membrane ({:.2f} G for {} view(s)); the SIE\n"
+        "  runs T = {} times over {} tokens ({:.2f} G, {:.2f} G per step; its embedding product\n"
+        "  once); MWSF and SpikeACT T times; attention products are included as dense MACs.\n"
+        "  The SVE alone is {:.0f} % of the paper's figure. Parameters: SDT-V3-L {:.1f} M (public:\n"
+        "  19.0 M) + SmoothSpike {:.1f} M without its MLM head{}.\n",
+        sve / 1e9, loaded.config.sve ? loaded.config.sve->views : 0, loaded.config.T,
+        loaded.config.text_tokens, sie / 1e9, per_step / 1e9, 100.0 * sve / 1e9 / paper->gflops,
+        (s.by_module.count("sve") ? s.by_module.at("sve").params : 0) / 1e6,
+        (s.by_module.count("sie") ? s.by_module.at("sie").params : 0) / 1e6,
+        a.checkpoint.empty()
+            ? fmt::format(" (fused form; the training form adds {:.1f} M of H2, H3)",
+                          training_form_extra(loaded.config) / 1e6)
+            : "");
     facts["paper"] = {{"params", paper->params}, {"gflops", paper->gflops}};
   }
   write_json(a.json, facts);

@@ -9,7 +9,7 @@ using ir::ValueId;
 ValueId linear_bn(GraphBuilder& b, const ModelConfig& c, ValueId x, const std::string& key,
                   int64_t in, int64_t out, const std::string& name) {
   const ValueId y = b.linear(x, key + ".linear", in, out, true, name + ".linear");
-  return b.batchnorm(y, key + ".bn", out, -1, c.bn_eps, name + ".bn");
+  return b.batchnorm(y, key + ".bn", out, -1, c.bn_eps, name);
 }
 
 ValueId spiking_projection(GraphBuilder& b, const ModelConfig& c, ValueId spikes,

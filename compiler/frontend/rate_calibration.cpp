@@ -23,7 +23,7 @@ constexpr double kDenseAttentionTarget = 0.25;
 // saturated itself: its gain stops there.
 constexpr double kValueRateCap = 0.35;
 // ...and never below this, where a sum over many WTA winners would want it silent.
-constexpr double kValueRateFloor = 0.03;
+constexpr double kValueRateFloor = 0.02;
 
 int consumers(const Graph& g, ValueId v) {
   int n = 0;

@@ -1,0 +1,119 @@
+// The user's commands end to end on the tiny model: what they print, the JSON they write, and
+// how they fail.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+
+#include <nlohmann/json.hpp>
+
+#include "tests/test_paths.h"
+#include "tests/tools/cli_helpers.h"
+
+namespace {
+
+class Cli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = testing_paths::temp_dir("cli-suite");
+    const auto r = cli::run("init-checkpoint --model tiny --seed 5 --sie-form training -o " +
+                            checkpoint() + " --json " + dir_ + "/init.json");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  static void TearDownTestSuite() { std::filesystem::remove_all(dir_); }
+  static std::string checkpoint() { return dir_ + "/tiny.safetensors"; }
+  static nlohmann::json json_file(const std::string& path) {
+    return nlohmann::json::parse(cli::read_file(path));
+  }
+  static std::string dir_;
+};
+std::string Cli::dir_;
+
+TEST_F(Cli, InitCheckpointPrintsTheRateOfEveryNeuronLayer) {
+  const auto facts = json_file(dir_ + "/init.json");
+  ASSERT_GT(facts["firing"].size(), 50u);
+  for (const auto& layer : facts["firing"]) {
+    EXPECT_GE(layer["firing_rate"].get<double>(), 0.02) << layer["name"];
+    EXPECT_LE(layer["firing_rate"].get<double>(), 0.40) << layer["name"];
+  }
+}
+
+TEST_F(Cli, InspectReportsParametersAndMacsPerModule) {
+  const auto r = cli::run("inspect " + checkpoint() + " --json " + dir_ + "/inspect.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("total"), std::string::npos);
+  const auto facts = json_file(dir_ + "/inspect.json");
+  double sum = 0;
+  for (const auto& [module, n] : facts["params"]["by_module"].items()) sum += n.get<double>();
+  EXPECT_EQ(sum, facts["params"]["total"].get<double>());
+  for (const char* m : {"sve", "sie", "projections", "mwsf", "state_enc", "spike_act"})
+    EXPECT_GT(facts["macs"]["by_module"][m].get<double>(), 0) << m;
+}
+
+TEST_F(Cli, InspectWithoutACheckpointCountsTheConfig) {
+  const auto a = cli::run("inspect --model tiny --json " + dir_ + "/model.json");
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  const auto b = cli::run("inspect " + checkpoint() + " --json " + dir_ + "/ckpt.json");
+  EXPECT_EQ(json_file(dir_ + "/model.json")["params"], json_file(dir_ + "/ckpt.json")["params"]);
+}
+
+TEST_F(Cli, EvalPrintsTheActionChunkAndIsDeterministic) {
+  const auto a = cli::run("eval " + checkpoint() + " --synthetic --seed 2 --json " + dir_ + "/a.json");
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  EXPECT_NE(a.out.find("action chunk (4 x 7)"), std::string::npos) << a.out;
+  const auto b = cli::run("eval " + checkpoint() + " --synthetic --seed 2 --json " + dir_ + "/b.json");
+  const auto ja = json_file(dir_ + "/a.json"), jb = json_file(dir_ + "/b.json");
+  EXPECT_EQ(ja["actions"], jb["actions"]);
+  ASSERT_EQ(ja["actions"].size(), 4u);
+  for (const auto& row : ja["actions"])
+    for (const auto& v : row) EXPECT_LT(std::abs(v.get<double>()), 1.0);  // tanh
+  for (const char* m : {"sve", "sie", "mwsf", "spike_act"})
+    EXPECT_GT(ja["firing_rates"][m].get<double>(), 0) << m;
+}
+
+TEST_F(Cli, EvalDumpsNamedValuesAndFeedingThemBackChangesNothing) {
+  const std::string dump = dir_ + "/dump.safetensors";
+  const auto a = cli::run("eval " + checkpoint() + " --synthetic --seed 4 --precision f64 --dump z_v,mwsf.0.m -o " +
+                          dump + " --json " + dir_ + "/fed0.json");
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  const auto b = cli::run("eval " + checkpoint() + " --synthetic --seed 4 --precision f64 --feed mwsf.0.m=" +
+                          dump + " --json " + dir_ + "/fed1.json");
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  EXPECT_EQ(json_file(dir_ + "/fed0.json")["actions"], json_file(dir_ + "/fed1.json")["actions"]);
+  // A feed from another observation changes the actions: the fed value is really used.
+  const auto c = cli::run("eval " + checkpoint() + " --synthetic --seed 9 --precision f64 --feed mwsf.0.m=" +
+                          dump + " --json " + dir_ + "/fed2.json");
+  ASSERT_EQ(c.exit_code, 0) << c.err;
+  const auto d = cli::run("eval " + checkpoint() + " --synthetic --seed 9 --precision f64 --json " + dir_ + "/fed3.json");
+  EXPECT_NE(json_file(dir_ + "/fed2.json")["actions"], json_file(dir_ + "/fed3.json")["actions"]);
+}
+
+TEST_F(Cli, ErrorsGoToStderrWithANonZeroExitAndNoOutputFile) {
+  const std::string bad = dir_ + "/bad.safetensors";
+  std::ofstream(bad) << "not a checkpoint";
+  const auto r = cli::run("eval " + bad + " --model tiny --synthetic --json " + dir_ + "/never.json");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("bad.safetensors"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir_ + "/never.json"));
+  const auto unknown = cli::run("eval " + checkpoint() + " --synthetic --dump z_vv -o " + dir_ + "/x.safetensors");
+  EXPECT_NE(unknown.exit_code, 0);
+  EXPECT_NE(unknown.err.find("z_v"), std::string::npos) << unknown.err;  // closest names
+  const auto both = cli::run("eval " + checkpoint());
+  EXPECT_NE(both.exit_code, 0);
+  EXPECT_NE(both.err.find("--synthetic"), std::string::npos) << both.err;
+}
+
+TEST(Readme, OpensWithTheDemoAndTestCommandsAndCiRunsTheTestCommand) {
+  const std::string readme = cli::read_file(testing_paths::source_dir() + "/README.md");
+  const std::string ci = cli::read_file(testing_paths::source_dir() + "/.ci/run");
+  std::smatch m;
+  const std::regex block("```(?:sh|bash)?\\n([^\\n]+)\\n([^\\n]+)\\n```");
+  ASSERT_TRUE(std::regex_search(readme, m, block)) << "README must open with a code block of two commands";
+  const std::string demo = m[1], test = m[2];
+  EXPECT_NE(demo.find("neurotile demo"), std::string::npos) << demo;
+  EXPECT_NE(test.find("ctest"), std::string::npos) << test;
+  EXPECT_NE(ci.find(test), std::string::npos) << ".ci/run must run the README's test command: " << test;
+}
+
+}  // namespace
