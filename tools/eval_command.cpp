@@ -10,6 +10,8 @@
 #include "compiler/frontend/load_model.h"
 #include "ir/cost.h"
 #include "ir/error.h"
+#include "ir/printer.h"
+#include "runtime/atomic_file.h"
 #include "tools/command.h"
 #include "tools/observation_input.h"
 #include "tools/report.h"
@@ -27,6 +29,7 @@ struct EvalArgs {
   std::string dump_file;
   std::vector<std::string> feeds;
   std::string json;
+  std::string dump_ir;
   bool strict = false;
 };
 
@@ -34,6 +37,7 @@ void run_eval(const EvalArgs& a) {
   frontend::LoadedModel m = frontend::load_model(
       a.checkpoint, a.model.empty() ? std::nullopt : std::optional(a.model), a.strict, std::cerr);
   const ir::Graph& g = m.graph;
+  if (!a.dump_ir.empty()) runtime::write_file_atomically(a.dump_ir, ir::print(g));
   ir::RunOptions options;
   if (a.precision == "f64") options.precision = ir::Precision::f64;
   else if (a.precision != "f32")
@@ -128,6 +132,7 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--feed", args->feeds,
                   "NAME=FILE.safetensors: take value NAME from the file instead of computing it");
   cmd->add_option("--json", args->json, "also write the facts as JSON to this file");
+  cmd->add_option("--dump-ir", args->dump_ir, "write the graph as text (ir/printer.h) to this file");
   cmd->add_flag("--strict", args->strict, "unexpected checkpoint keys are an error");
   cmd->callback([args] { run_eval(*args); });
 }

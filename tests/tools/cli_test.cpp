@@ -89,6 +89,16 @@ TEST_F(Cli, EvalDumpsNamedValuesAndFeedingThemBackChangesNothing) {
   EXPECT_NE(json_file(dir_ + "/fed2.json")["actions"], json_file(dir_ + "/fed3.json")["actions"]);
 }
 
+TEST_F(Cli, DumpIrWritesTheSameTextTwiceAndNamesEveryValue) {
+  const auto a = cli::run("eval " + checkpoint() + " --synthetic --dump-ir " + dir_ + "/a.ir");
+  const auto b = cli::run("eval " + checkpoint() + " --synthetic --dump-ir " + dir_ + "/b.ir");
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  const std::string text = cli::read_file(dir_ + "/a.ir");
+  EXPECT_EQ(text, cli::read_file(dir_ + "/b.ir"));
+  for (const char* name : {"z_v", "mwsf.0.wta_v", "spike_act.wta", "actions"})
+    EXPECT_NE(text.find(name), std::string::npos) << name;
+}
+
 TEST_F(Cli, ErrorsGoToStderrWithANonZeroExitAndNoOutputFile) {
   const std::string bad = dir_ + "/bad.safetensors";
   std::ofstream(bad) << "not a checkpoint";
