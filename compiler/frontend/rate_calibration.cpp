@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 
 #include "ir/cost.h"
@@ -23,7 +24,7 @@ constexpr double kDenseAttentionTarget = 0.25;
 // saturated itself: its gain stops there.
 constexpr double kValueRateCap = 0.35;
 // ...and never below this, where a sum over many WTA winners would want it silent.
-constexpr double kValueRateFloor = 0.02;
+constexpr double kValueRateFloor = 0.025;
 
 int consumers(const Graph& g, ValueId v) {
   int n = 0;
@@ -344,9 +345,15 @@ double calibrate_neuron(Graph& g, int32_t index, std::vector<ir::Interpreter*>& 
         return std::exp(log_sum / static_cast<double>(plans.size()));
       },
       target);
-  if (plan->routed)
-    gain = std::clamp(gain, value_rate_gain(g, plans, kValueRateFloor, runs),
-                      value_rate_gain(g, plans, kValueRateCap, runs));
+  if (plan->routed) {
+    // Every view's value population stays within [floor, cap].
+    double lo = 0, hi = std::numeric_limits<double>::infinity();
+    for (const Plan& p : plans) {
+      lo = std::max(lo, value_rate_gain(g, {p}, kValueRateFloor, runs));
+      hi = std::min(hi, value_rate_gain(g, {p}, kValueRateCap, runs));
+    }
+    gain = std::clamp(gain, std::min(lo, hi), hi);
+  }
   // The views' values downstream of the weights were computed with the old weights: scale
   // them, and recompute what a routed neuron reads.
   scale_params(g, g.nodes[static_cast<size_t>(plan->chain.adjustable)], gain);
