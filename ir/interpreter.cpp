@@ -266,8 +266,10 @@ void Interpreter::State::execute(Interpreter& self, int32_t index) {
     inputs.push_back(&self.traces_[static_cast<size_t>(in)]);
     any_timed = any_timed || inputs.back()->timing == Timing::timed;
   }
-  // docs/ir.md: timed when an input is timed or the op is a LIF; mean_t makes a value fixed.
-  const bool timed = node.op == Op::lif || (node.op != Op::mean_t && any_timed);
+  // docs/ir.md: timed when an input is timed or the op is a LIF or a timed constant; mean_t
+  // makes a value fixed.
+  const bool timed_constant = node.op == Op::constant && node.attrs.get_bool("timed", false);
+  const bool timed = node.op == Op::lif || timed_constant || (node.op != Op::mean_t && any_timed);
   Trace out;
   out.timing = timed ? Timing::timed : Timing::fixed;
   kernels::NodeRun run{graph,

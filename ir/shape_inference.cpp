@@ -31,6 +31,7 @@ class Rule {
 
   const Node& node() const { return node_; }
   const char* op() const { return op_name(node_.op); }
+  int64_t timesteps() const { return graph_.timesteps; }
 
   void expect_inputs(size_t min_count, size_t max_count) const {
     const size_t n = node_.inputs.size();
@@ -225,6 +226,15 @@ InferredValue infer_constant(const Rule& r) {
   InferredValue out;
   out.shape = r.param("value", true)->shape;
   const Node& n = r.node();
+  // A timed constant (a compile-time folded spike train) stores its T arrays on a leading axis.
+  if (n.attrs.get_bool("timed", false)) {
+    if (out.shape.empty() || out.shape[0] != r.timesteps())
+      fail("a timed constant's parameter " + r.param_text("value") +
+           " must have a leading axis of T = " + num(r.timesteps()) +
+           " (one array per timestep); fix the parameter or remove attribute 'timed'");
+    out.shape.erase(out.shape.begin());
+    out.timing = Timing::timed;
+  }
   if (n.attrs.has("domain")) {
     const std::string& d = n.attrs.get_string("domain");
     if (d == "spike") out.domain = Domain::spike;
@@ -397,6 +407,7 @@ InferredValue infer_lif(const Rule& r) {
   r.bool_attr("decay_input");
   r.positive_float("v_threshold");
   if (r.node().attrs.has("v_reset")) r.float_attr("v_reset");
+  if (r.node().attrs.has("gain")) r.positive_float("gain");
   InferredValue out = same_as(x, Domain::spike);
   out.timing = Timing::timed;  // the membrane turns even a fixed input into a spike train
   return out;
@@ -407,6 +418,7 @@ InferredValue infer_multispike(const Rule& r) {
   r.allow_params({});
   const Value& x = r.numeric_input(0);
   const int64_t d = r.int_at_least("D", 1);
+  if (r.node().attrs.has("gain")) r.positive_float("gain");
   // The value is n / norm; SDT-V3 uses norm = D, its classifier head norm = 1.
   const double norm = r.node().attrs.has("norm") ? r.positive_float("norm")
                                                  : static_cast<double>(d);
@@ -679,10 +691,11 @@ InferredValue infer_output(const Graph& graph, const Node& node) {
   const Rule rule(graph, node);
   try {
     // Timing rule of docs/ir.md: timed when any input is; lif, mean_t, input, constant decide
-    // their own.
+    // their own (a constant is fixed unless `timed`).
     const bool timed = rule.any_input_timed();
     InferredValue out = infer_rule(graph, rule);
-    if (node.op != Op::lif && node.op != Op::mean_t && node.op != Op::input)
+    if (node.op != Op::lif && node.op != Op::mean_t && node.op != Op::input &&
+        node.op != Op::constant)
       out.timing = timed ? Timing::timed : Timing::fixed;
     return out;
   } catch (const Error& e) {

@@ -57,6 +57,18 @@ double rate(double events, double per_step, int64_t steps) {
   return denom > 0 ? events / denom : 0.0;
 }
 
+// The neuron's input x, or gain * x when the node has a `gain` (a scale folded out of the
+// synaptic product before it, docs/ir.md): the one product the unfolded graph computed there.
+template <class S>
+const S* with_gain(const Node& node, const Array<S>& x, std::vector<S>& scaled) {
+  if (!node.attrs.has("gain")) return x.data();
+  const S gain = static_cast<S>(node.attrs.get_float("gain"));
+  if (!(gain > S(0))) throw Error("gain must be positive");
+  scaled.resize(x.size());
+  for (size_t i = 0; i < x.size(); ++i) scaled[i] = gain * x[i];
+  return scaled.data();
+}
+
 }  // namespace
 
 void run_lif(NodeRun& run) {
@@ -76,9 +88,10 @@ void run_lif(NodeRun& run) {
     p.v_reset = p.hard_reset ? static_cast<S>(a.get_float("v_reset")) : S(0);
     p.decay_input = a.get_bool("decay_input", true);
     std::vector<S> v(static_cast<size_t>(n), p.v_reset);  // reset at the start of the pass
+    std::vector<S> scaled;
     for_each_step<S>(run, xs, [&](int64_t t, S* y) {
       const Array<S> x(run.input(0).at(t));
-      spikes += lif_step<S>(p, x.data(), n, v.data(), y);
+      spikes += lif_step<S>(p, with_gain(run.node, x, scaled), n, v.data(), y);
     });
   });
   run.stats.events = static_cast<double>(spikes);
@@ -96,9 +109,11 @@ void run_multispike(NodeRun& run) {
   const int64_t n = numel(xs);
   int64_t counts = 0, nonzero = 0;
   with_scalar(run.precision, [&]<class S>() {
+    std::vector<S> scaled;
     for_each_step<S>(run, xs, [&](int64_t t, S* y) {
       const Array<S> x(run.input(0).at(t));
-      counts += multispike<S>(x.data(), n, D, static_cast<S>(norm), y, nonzero);
+      counts += multispike<S>(with_gain(run.node, x, scaled), n, D, static_cast<S>(norm), y,
+                              nonzero);
     });
   });
   run.stats.events = static_cast<double>(counts);

@@ -28,6 +28,22 @@ std::pair<int64_t, int64_t> outer_inner(const Shape& s, size_t axis) {
 void run_constant(NodeRun& run) {
   run.expect_inputs(0, 0);
   const Tensor& value = run.param("value");
+  if (run.timed) {
+    // A timed constant holds step t at index t of its leading axis.
+    if (value.shape.empty() || value.shape[0] != run.graph.timesteps)
+      throw Error("timed constant parameter " + shape_string(value.shape) +
+                  " needs a leading axis of T = " + std::to_string(run.graph.timesteps));
+    const Shape step_shape(value.shape.begin() + 1, value.shape.end());
+    const auto n = static_cast<size_t>(numel(step_shape));
+    with_scalar(run.precision, [&]<class S>() {
+      const Array<S> v(value.data);
+      for_each_step<S>(run, step_shape, [&](int64_t t, S* y) {
+        const S* first = v.data() + static_cast<size_t>(t) * n;
+        std::copy(first, first + n, y);
+      });
+    });
+    return;
+  }
   with_scalar(run.precision, [&]<class S>() {
     for_each_step<S>(run, value.shape, [&](int64_t, S* y) {
       const Array<S> v(value.data);

@@ -1,0 +1,118 @@
+#include "compiler/passes/pipeline.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "compiler/passes/fold_batchnorm.h"
+#include "compiler/passes/fold_gamma.h"
+#include "compiler/passes/fold_input_norm.h"
+#include "compiler/passes/fold_orthogonal.h"
+#include "compiler/passes/orthogonalize.h"
+#include "ir/error.h"
+#include "ir/printer.h"
+#include "tests/compiler/passes/fold_testing.h"
+#include "tests/test_paths.h"
+
+namespace {
+
+using fold_testing::compare;
+using fold_testing::count_ops;
+using fold_testing::tiny_training_graph;
+
+TEST(Pipeline, RunsThePassesInOrderAndReportsWhatEachDid) {
+  std::vector<passes::PassReport> reports;
+  const ir::Graph out = passes::run_pipeline(tiny_training_graph(1), {}, &reports);
+  ASSERT_EQ(reports.size(), passes::pipeline_passes().size());
+  const char* first[] = {"orthogonalize", "fold_orthogonal", "fold_batchnorm", "fold_gamma",
+                         "fold_input_norm"};
+  for (size_t i = 0; i < 5; ++i) EXPECT_EQ(reports[i].name, first[i]);
+  for (size_t i = 1; i < reports.size(); ++i) {
+    EXPECT_EQ(reports[i].ops_before, reports[i - 1].ops_after);
+    EXPECT_EQ(reports[i].params_before, reports[i - 1].params_after);
+  }
+  EXPECT_EQ(reports.back().ops_after, static_cast<int64_t>(out.nodes.size()));
+  EXPECT_EQ(reports[0].ops_after, reports[0].ops_before);  // orthogonalize only rewrites params
+  EXPECT_LT(reports[1].ops_after, reports[1].ops_before);
+  EXPECT_LT(reports[1].macs_after, reports[1].macs_before);  // the folded transforms' MACs go
+  EXPECT_LT(reports[2].ops_after, reports[2].ops_before);
+  EXPECT_TRUE(reports[2].notes.empty()) << reports[2].notes.front();
+  for (const auto& r : reports)
+    std::cout << r.name << ": ops " << r.ops_before << " -> " << r.ops_after << ", params "
+              << r.params_before << " -> " << r.params_after << ", dense MACs " << r.macs_before
+              << " -> " << r.macs_after << "\n";
+}
+
+TEST(Pipeline, LeavesNoBatchnormGammaNormalizeOrFoldableTransform) {
+  const ir::Graph out = passes::run_pipeline(tiny_training_graph(1), {}, nullptr);
+  EXPECT_EQ(count_ops(out, ir::Op::batchnorm), 0);
+  EXPECT_EQ(count_ops(out, ir::Op::normalize), 0);
+  EXPECT_EQ(fold_testing::channel_scales(out), 0);
+  EXPECT_EQ(fold_testing::orthogonals_next_to_linears(out), 0);
+  // The embedding's . H1 and the output's . H1^T: no linear next to them.
+  EXPECT_EQ(count_ops(out, ir::Op::orthogonal), 2);
+}
+
+TEST(Pipeline, Float64InterpreterGivesTheSameSpikesAndOutputsForSeveralSeeds) {
+  for (uint64_t seed : {1, 2}) {
+    const ir::Graph& before = tiny_training_graph(seed);
+    const ir::Graph after = passes::run_pipeline(before, {}, nullptr);
+    const auto inputs = fold_testing::observations(before, seed, 2);
+    const auto a = compare(before, after, inputs, ir::Precision::f64);
+    // cse merges identical neuron populations, so some neuron layers of `before` are missing,
+    // and fold_scales moves constant scales, so inner real values may hold rescaled numbers;
+    // every neuron layer still there fires the same and the action chunk is the same.
+    EXPECT_GT(a.neuron_layers, 20);
+    EXPECT_GE(after.find_value("actions"), 0);
+    EXPECT_EQ(a.event_mismatches, 0) << fold_testing::describe("f64", a);
+    EXPECT_LE(a.outputs_max_relative, 1e-9);
+    std::cout << fold_testing::describe("f64, checkpoint seed " + std::to_string(seed), a) << "\n";
+    std::cout << fold_testing::describe("f32, checkpoint seed " + std::to_string(seed),
+                                        compare(before, after, inputs, ir::Precision::f32))
+              << "\n";
+  }
+}
+
+TEST(Pipeline, TheFiveFoldsTogetherKeepEveryNamedValue) {
+  const ir::Graph& before = tiny_training_graph(2);
+  const ir::Graph after = passes::fold_input_norm(passes::fold_gamma(passes::fold_batchnorm(
+      passes::fold_orthogonal(passes::orthogonalize(before)))));
+  const auto inputs = fold_testing::observations(before, 7, 2);
+  const auto a = compare(before, after, inputs, ir::Precision::f64);
+  EXPECT_TRUE(a.missing.empty());
+  EXPECT_EQ(a.event_mismatches, 0) << fold_testing::describe("f64", a);
+  EXPECT_LE(a.max_relative, 1e-9) << a.worst;
+  std::cout << fold_testing::describe("five folds, f64", a) << "\n"
+            << fold_testing::describe("five folds, f32",
+                                      compare(before, after, inputs, ir::Precision::f32))
+            << "\n";
+}
+
+TEST(Pipeline, DumpsThePrinterTextAfterTheNamedPass) {
+  const std::string dir = testing_paths::temp_dir("pipeline-dump");
+  passes::PipelineOptions options{"fold_batchnorm", dir + "/after.ir"};
+  passes::run_pipeline(tiny_training_graph(1), options, nullptr);
+  std::ifstream in(options.dump_path);
+  std::stringstream text;
+  text << in.rdbuf();
+  const ir::Graph expected = passes::fold_batchnorm(
+      passes::fold_orthogonal(passes::orthogonalize(tiny_training_graph(1))));
+  EXPECT_EQ(text.str(), ir::print(expected));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Pipeline, RefusesToDumpAfterAPassItDoesNotHave) {
+  passes::PipelineOptions options{"fold_everything", "/nonexistent/x.ir"};
+  try {
+    passes::run_pipeline(tiny_training_graph(1), options, nullptr);
+    FAIL() << "no error";
+  } catch (const ir::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("fold_everything"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("fold_input_norm"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
