@@ -8,6 +8,7 @@ namespace tools {
 void add_init_checkpoint_command(CLI::App& app);
 void add_inspect_command(CLI::App& app);
 void add_eval_command(CLI::App& app);
+void add_compile_command(CLI::App& app);
 void add_demo_command(CLI::App& app);
 
 }  // namespace tools

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   tools::add_init_checkpoint_command(app);
   tools::add_inspect_command(app);
   tools::add_eval_command(app);
+  tools::add_compile_command(app);
   tools::add_demo_command(app);
   try {
     app.parse(argc, argv);

@@ -51,11 +51,19 @@ TEST_F(Cli, InspectReportsParametersAndMacsPerModule) {
     EXPECT_GT(facts["macs"]["by_module"][m].get<double>(), 0) << m;
 }
 
-TEST_F(Cli, InspectWithoutACheckpointCountsTheConfig) {
+TEST_F(Cli, InspectWithoutACheckpointCountsTheConfigInItsFusedForm) {
   const auto a = cli::run("inspect --model tiny --json " + dir_ + "/model.json");
   ASSERT_EQ(a.exit_code, 0) << a.err;
-  const auto b = cli::run("inspect " + checkpoint() + " --json " + dir_ + "/ckpt.json");
-  EXPECT_EQ(json_file(dir_ + "/model.json")["params"], json_file(dir_ + "/ckpt.json")["params"]);
+  const std::string fused = dir_ + "/fused.safetensors";
+  ASSERT_EQ(cli::run("init-checkpoint --model tiny --seed 5 -o " + fused).exit_code, 0);
+  const auto b = cli::run("inspect " + fused + " --json " + dir_ + "/fused.json");
+  EXPECT_EQ(json_file(dir_ + "/model.json")["params"], json_file(dir_ + "/fused.json")["params"]);
+  // The training form carries H2 and H3 besides: more SIE parameters, the rest alike.
+  const auto c = cli::run("inspect " + checkpoint() + " --json " + dir_ + "/training.json");
+  const auto training = json_file(dir_ + "/training.json")["params"]["by_module"];
+  const auto config = json_file(dir_ + "/model.json")["params"]["by_module"];
+  EXPECT_GT(training["sie"].get<double>(), config["sie"].get<double>());
+  EXPECT_EQ(training["sve"], config["sve"]);
 }
 
 TEST_F(Cli, EvalPrintsTheActionChunkAndIsDeterministic) {
@@ -97,6 +105,19 @@ TEST_F(Cli, DumpIrWritesTheSameTextTwiceAndNamesEveryValue) {
   EXPECT_EQ(text, cli::read_file(dir_ + "/b.ir"));
   for (const char* name : {"z_v", "mwsf.0.wta_v", "spike_act.wta", "actions"})
     EXPECT_NE(text.find(name), std::string::npos) << name;
+}
+
+TEST_F(Cli, CompileFoldsTheTrainingFormAndReportsEveryPass) {
+  const auto r = cli::run("compile " + checkpoint() + " --emit=ir -o " + dir_ + "/t.ir --dump-ir=fold_batchnorm --json " +
+                          dir_ + "/compile.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto facts = json_file(dir_ + "/compile.json");
+  ASSERT_EQ(facts["passes"].size(), 10u);
+  EXPECT_EQ(facts["passes"][0]["name"], "orthogonalize");
+  EXPECT_LT(facts["passes"].back()["ops_after"].get<int>(), facts["passes"][0]["ops_before"].get<int>());
+  const std::string folded = cli::read_file(dir_ + "/t.ir");
+  EXPECT_EQ(folded.find("= batchnorm["), std::string::npos);
+  EXPECT_NE(cli::read_file(dir_ + "/t.ir.fold_batchnorm").find("= lif["), std::string::npos);
 }
 
 TEST_F(Cli, ErrorsGoToStderrWithANonZeroExitAndNoOutputFile) {
