@@ -10,6 +10,7 @@
 #include "ir/kernels/conv2d.h"
 #include "ir/kernels/elementwise.h"
 #include "ir/kernels/embedding.h"
+#include "ir/kernels/fixed_point.h"
 #include "ir/kernels/linear.h"
 #include "ir/kernels/neurons.h"
 #include "ir/kernels/node_run.h"
@@ -282,7 +283,11 @@ void Interpreter::State::execute(Interpreter& self, int32_t index) {
                        [&self, index](const std::string& key) -> const std::vector<double>& {
                          return State::msign_of(self, index, key);
                        }};
-  handler(run);
+  // docs/ir.md "Fixed-point form": a quantized node runs its integer definition.
+  if (node.attrs.get_bool("fixed_point", false))
+    kernels::run_fixed_point(run, handler);
+  else
+    handler(run);
   stats.executions = run.steps();
   if (out.shape != declared.shape)
     throw Error("computes shape " + shape_string(out.shape) + " but the graph declares '" +

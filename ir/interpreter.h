@@ -1,5 +1,7 @@
 // The reference interpreter: runs every op of a graph over T timesteps (static values once),
-// in float32 or float64, and counts what the paper's energy appendix counts.
+// in float32 or float64, and counts what the paper's energy appendix counts. Nodes of the
+// fixed-point form (attribute `fixed_point`, docs/ir.md "Fixed-point form") run their integer
+// definition instead.
 #pragma once
 
 #include <cstdint>

@@ -1,0 +1,46 @@
+// How far the fixed-point form departs from the float form it was quantized from: per neuron
+// layer spike agreement, teacher forced and free running, and the error of the action chunk.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "ir/graph.h"
+#include "ir/interpreter.h"
+
+namespace passes {
+
+struct LayerAgreement {
+  std::string name;    // the neuron node's output value
+  std::string module;  // sve, sie, mwsf, ...
+  std::string op;      // lif or multispike
+  int64_t elements = 0;  // neuron outputs compared, over all steps and observations
+  // Fraction of outputs (a spike, or a multispike count n) equal to the float reference's when
+  // the fixed-point layer is fed the float reference's own neuron outputs upstream (teacher
+  // forcing: every neuron layer of the fixed graph is replaced by the float spikes, so only this
+  // layer's synaptic path since the previous neurons and its own thresholds are quantized).
+  double teacher_forced = 0;
+  double free_running = 0;  // the same with the fixed graph running on its own spikes
+};
+
+struct QuantizationReport {
+  std::vector<LayerAgreement> layers;  // in graph order
+  double min_teacher_forced = 1, min_free_running = 1;
+  std::string worst_teacher_forced;    // the layer where min_teacher_forced was found
+  double action_mae = 0;               // mean |fixed - float| of the first graph output
+  double action_max_error = 0;         // max |fixed - float| of it
+  int64_t observations = 0;
+};
+
+// Runs `float_graph` (float64) and `fixed_graph` (the result of quantize on it) on every entry
+// of `inputs` and compares them. Both graphs must name their neuron outputs alike (quantize
+// keeps every name). Throws ir::Error when a neuron layer of the float graph is missing from
+// the fixed one or the inputs are empty.
+QuantizationReport report_quantization(const ir::Graph& float_graph, const ir::Graph& fixed_graph,
+                                       const std::vector<ir::Inputs>& inputs);
+
+// One line per layer and a summary, for logs.
+std::string describe(const QuantizationReport& report);
+
+}  // namespace passes

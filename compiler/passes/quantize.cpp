@@ -1,0 +1,237 @@
+#include "compiler/passes/quantize.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+#include <string>
+
+#include "ir/error.h"
+#include "ir/kernels/fixed_point.h"
+#include "ir/verifier.h"
+
+namespace passes {
+namespace {
+
+using ir::kernels::round_half_even;
+
+// max|v| of every real value over the calibration observations (float64 reference).
+std::map<std::string, double> real_ranges(const ir::Graph& graph,
+                                          const std::vector<ir::Inputs>& calibration) {
+  std::map<std::string, double> range;
+  ir::RunOptions options;
+  options.precision = ir::Precision::f64;
+  options.keep_all = true;
+  for (const ir::Inputs& inputs : calibration) {
+    const ir::RunResult result = ir::run(graph, ir::select_inputs(graph, inputs), options);
+    for (const auto& [name, trace] : result.values) {
+      const ir::ValueId id = graph.find_value(name);
+      if (id < 0 || graph.value(id).domain != ir::Domain::real) continue;
+      double& m = range[name];
+      for (const auto& step : trace.steps)
+        for (double x : step) m = std::max(m, std::abs(x));
+    }
+  }
+  // Bound inputs are not part of a run's values: measure them from the observations.
+  for (const ir::Inputs& inputs : calibration)
+    for (const auto& [name, tensor] : inputs) {
+      const ir::ValueId id = graph.find_value(name);
+      if (id < 0 || graph.value(id).domain != ir::Domain::real) continue;
+      double& m = range[name];
+      for (double x : tensor.data) m = std::max(m, std::abs(x));
+    }
+  return range;
+}
+
+// The power-of-two grid of a value with largest magnitude `max_abs`: one bit of headroom over
+// the calibration range within the signed `bits`-bit code.
+double grid_of(double max_abs, int bits) {
+  const double top = std::ldexp(1.0, bits - 1) - 1.0;
+  const double m = max_abs > 0 ? max_abs : 1.0;
+  return std::ldexp(1.0, static_cast<int>(std::ceil(std::log2(2.0 * m / top))));
+}
+
+// The scale of one code of value `id` in the fixed-point form: a spike is 1, a count its unit,
+// a real value its producer's out_scale (graph inputs: the scale quantize chose for them).
+double code_scale(const ir::Graph& g, ir::ValueId id, const std::map<ir::ValueId, double>& real) {
+  const ir::Value& v = g.value(id);
+  switch (v.domain) {
+    case ir::Domain::spike: return 1.0;
+    case ir::Domain::count: return v.unit;
+    case ir::Domain::token: return 1.0;
+    case ir::Domain::real: return real.at(id);
+  }
+  return 1.0;
+}
+
+std::string fresh_key(const ir::Graph& g, const std::string& base) {
+  std::string key = base;
+  for (int i = 2; g.params.count(key); ++i) key = base + "." + std::to_string(i);
+  return key;
+}
+
+// Removes the parameters no node reads any more (the float weights a rewrite replaced).
+void drop_unread_params(ir::Graph& g) {
+  std::set<std::string> read;
+  for (const ir::Node& node : g.nodes)
+    for (const auto& [role, key] : node.params) read.insert(key);
+  for (auto it = g.params.begin(); it != g.params.end();)
+    it = read.count(it->first) ? std::next(it) : g.params.erase(it);
+}
+
+void check_weight_bits(int bits) {
+  if (bits != 4 && bits != 8 && bits != 16)
+    throw ir::Error("weight_bits " + std::to_string(bits) +
+                    " is not a width of the hardware; use 4, 8 or 16 (HARDWARE.md)");
+}
+
+}  // namespace
+
+WeightCodes weight_codes(const ir::Tensor& w, int weight_bits) {
+  if (w.shape.empty()) throw ir::Error("a weight of shape [] has no output channels to scale");
+  const int64_t channels = w.shape[0];
+  const int64_t per = channels == 0 ? 0 : w.numel() / channels;
+  const double top = std::ldexp(1.0, weight_bits - 1) - 1.0;
+  WeightCodes out;
+  out.codes = ir::make_tensor(w.shape, 0.0, weight_bits <= 8 ? ir::DType::i8 : ir::DType::i32);
+  out.scale.assign(static_cast<size_t>(channels), 1.0);
+  for (int64_t c = 0; c < channels; ++c) {
+    double m = 0;
+    for (int64_t i = 0; i < per; ++i)
+      m = std::max(m, std::abs(w.data[static_cast<size_t>(c * per + i)]));
+    const double s = m > 0 ? m / top : 1.0;
+    out.scale[static_cast<size_t>(c)] = s;
+    for (int64_t i = 0; i < per; ++i) {
+      const auto k = static_cast<size_t>(c * per + i);
+      const auto code = static_cast<double>(round_half_even(w.data[k] / s));
+      out.codes.data[k] = std::clamp(code, -top, top);
+    }
+  }
+  return out;
+}
+
+ir::Graph round_weights(ir::Graph g, int weight_bits) {
+  check_weight_bits(weight_bits);
+  for (ir::Node& node : g.nodes) {
+    if (node.op != ir::Op::conv2d && node.op != ir::Op::linear) continue;
+    const WeightCodes q = weight_codes(g.param(node.params.at("weight")), weight_bits);
+    ir::Tensor rounded = q.codes;
+    rounded.dtype = ir::DType::f64;
+    const size_t per = q.scale.empty() ? 0 : rounded.data.size() / q.scale.size();
+    for (size_t k = 0; k < rounded.data.size(); ++k) rounded.data[k] *= q.scale[k / per];
+    const std::string key = fresh_key(g, node.name + ".rounded.weight");
+    g.params[key] = std::move(rounded);
+    node.params["weight"] = key;
+  }
+  drop_unread_params(g);
+  return g;
+}
+
+namespace {
+
+// conv2d / linear: per-output-channel weight codes, bias codes in accumulator units
+// (input scale x weight scale) and the integer requantization onto the output grid.
+void quantize_synaptic(ir::Graph& g, ir::Node& node, double s_in, double s_out,
+                       const QuantizeOptions& o) {
+  WeightCodes q = weight_codes(g.param(node.params.at("weight")), o.weight_bits);
+  ir::Tensor codes = std::move(q.codes);
+  const std::vector<double>& scale = q.scale;
+  const auto channels = static_cast<int64_t>(scale.size());
+  std::vector<double> ratio(scale.size());
+  for (size_t c = 0; c < scale.size(); ++c) ratio[c] = s_in * scale[c] / s_out;
+  if (node.params.count("bias")) {
+    const ir::Tensor& b = g.param(node.params.at("bias"));
+    ir::Tensor bias_codes = ir::make_tensor(b.shape, 0.0, ir::DType::i64);
+    for (int64_t c = 0; c < channels; ++c)
+      bias_codes.data[static_cast<size_t>(c)] = static_cast<double>(
+          round_half_even(b.data[static_cast<size_t>(c)] / (s_in * scale[static_cast<size_t>(c)])));
+    const std::string key = fresh_key(g, node.name + ".fixed.bias");
+    g.params[key] = std::move(bias_codes);
+    node.params["bias"] = key;
+  }
+  const std::string key = fresh_key(g, node.name + ".fixed.weight");
+  g.params[key] = std::move(codes);
+  node.params["weight"] = key;
+  int64_t multiplier = 0, shift = 0;
+  const double max_ratio = ratio.empty() ? 0.0 : *std::max_element(ratio.begin(), ratio.end());
+  ir::kernels::requant_factor(max_ratio, multiplier, shift);  // one shift, all channels fit
+  std::vector<int64_t> multipliers(ratio.size());
+  for (size_t c = 0; c < ratio.size(); ++c)
+    multipliers[c] = round_half_even(std::ldexp(ratio[c], static_cast<int>(shift)));
+  node.attrs.set("input_scale", s_in);
+  node.attrs.set("weight_bits", int64_t{o.weight_bits});
+  node.attrs.set("weight_scale", scale);
+  node.attrs.set("requant_multiplier", multipliers);
+  node.attrs.set("requant_shift", shift);
+}
+
+// lif: the membrane counts codes of gain x input scale; fire at the smallest code whose real
+// value reaches the threshold; the reset in codes rounded half to even.
+void quantize_lif(ir::Node& node, double s_in) {
+  const double s = node.attrs.get_float("gain", 1.0) * s_in;
+  node.attrs.set("input_scale", s_in);
+  node.attrs.set("membrane_scale", s);
+  const double threshold = node.attrs.get_float("v_threshold");
+  node.attrs.set("threshold_code", static_cast<int64_t>(std::ceil(threshold / s)));
+  if (node.attrs.has("v_reset"))
+    node.attrs.set("reset_code", round_half_even(node.attrs.get_float("v_reset") / s));
+}
+
+// multispike: n >= k exactly when gain x value rounds (half to even) to k or more, i.e. when the
+// code reaches level_codes[k-1].
+void quantize_multispike(ir::Node& node, double s_in) {
+  const double s = node.attrs.get_float("gain", 1.0) * s_in;
+  const int64_t D = node.attrs.get_int("D");
+  std::vector<int64_t> levels(static_cast<size_t>(D));
+  for (int64_t k = 1; k <= D; ++k) {
+    const double q = (static_cast<double>(k) - 0.5) / s;  // the code of the tie k - 1/2
+    levels[static_cast<size_t>(k - 1)] =
+        k % 2 == 0 ? static_cast<int64_t>(std::ceil(q)) : static_cast<int64_t>(std::floor(q)) + 1;
+  }
+  node.attrs.set("input_scale", s_in);
+  node.attrs.set("level_codes", levels);
+}
+
+}  // namespace
+
+ir::Graph quantize(ir::Graph g, const QuantizeOptions& o,
+                   const std::vector<ir::Inputs>& calibration) {
+  check_weight_bits(o.weight_bits);
+  if (o.membrane_bits < 8 || o.membrane_bits > 32)
+    throw ir::Error("membrane_bits " + std::to_string(o.membrane_bits) +
+                    " is out of range; use 8 to 32 (the hardware's membranes are 24 bits)");
+  if (calibration.empty())
+    throw ir::Error("quantize needs at least one calibration observation to choose the grids of "
+                    "real values; pass frontend::calibration_inputs(...)");
+  const std::map<std::string, double> range = real_ranges(g, calibration);
+  std::map<ir::ValueId, double> real;  // out_scale of every real value
+  for (ir::ValueId id = 0; id < static_cast<ir::ValueId>(g.values.size()); ++id)
+    if (g.value(id).domain == ir::Domain::real) {
+      auto it = range.find(g.value(id).name);
+      real[id] = grid_of(it == range.end() ? 0.0 : it->second, o.membrane_bits);
+    }
+  for (ir::Node& node : g.nodes) {
+    const ir::ValueId out = node.outputs.at(0);
+    const bool real_out = g.value(out).domain == ir::Domain::real;
+    if (real_out) node.attrs.set("out_scale", real.at(out));
+    if (node.op == ir::Op::input) continue;  // bound, never computed
+    node.attrs.set("fixed_point", true);
+    node.attrs.set("membrane_bits", int64_t{o.membrane_bits});
+    if (node.inputs.empty()) continue;
+    const double s_in = code_scale(g, node.inputs[0], real);
+    switch (node.op) {
+      case ir::Op::conv2d:
+      case ir::Op::linear:
+        quantize_synaptic(g, node, s_in, real_out ? real.at(out) : 1.0, o);
+        break;
+      case ir::Op::lif: quantize_lif(node, s_in); break;
+      case ir::Op::multispike: quantize_multispike(node, s_in); break;
+      default: break;
+    }
+  }
+  drop_unread_params(g);
+  ir::verify(g);
+  return g;
+}
+
+}  // namespace passes

@@ -1,0 +1,318 @@
+#include "ir/kernels/fixed_point.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace ir::kernels {
+
+__extension__ typedef __int128 Int128;
+
+int64_t round_half_even(double x) { return static_cast<int64_t>(std::nearbyint(x)); }
+
+int64_t saturate(int64_t v, int64_t bits) {
+  const int64_t top = (int64_t{1} << (bits - 1)) - 1;
+  return std::clamp(v, -top, top);
+}
+
+int64_t requantize(int64_t acc, int64_t multiplier, int64_t shift, int64_t bits) {
+  const Int128 p = static_cast<Int128>(acc) * multiplier;
+  if (shift == 0) {
+    const Int128 top = (Int128{1} << (bits - 1)) - 1;
+    return static_cast<int64_t>(p > top ? top : (p < -top ? -top : p));
+  }
+  const Int128 one = Int128{1} << shift;
+  Int128 q = p >> shift;  // floor (arithmetic shift)
+  const Int128 r = p - q * one;  // in [0, 2^shift)
+  const Int128 half = one >> 1;
+  if (r > half || (r == half && (q & 1) != 0)) ++q;
+  const Int128 top = (Int128{1} << (bits - 1)) - 1;
+  return static_cast<int64_t>(q > top ? top : (q < -top ? -top : q));
+}
+
+void requant_factor(double ratio, int64_t& multiplier, int64_t& shift) {
+  if (!(ratio > 0)) {
+    multiplier = 0;
+    shift = 0;
+    return;
+  }
+  int exponent = 0;
+  std::frexp(ratio, &exponent);  // ratio = f * 2^exponent, f in [0.5, 1)
+  shift = std::clamp<int64_t>(31 - exponent, 0, 126);
+  multiplier = round_half_even(std::ldexp(ratio, static_cast<int>(shift)));
+  if (multiplier >= (int64_t{1} << 31))
+    throw Error("requantization factor " + std::to_string(ratio) +
+                " needs a multiplier of more than 31 bits; the output scale is too small for "
+                "its accumulator");
+}
+
+namespace {
+
+// The saturated code of x on the grid `scale` (clamped before the conversion, so a value far
+// outside the range saturates instead of overflowing).
+int64_t to_code(double x, double scale, int64_t bits) {
+  const double top = std::ldexp(1.0, static_cast<int>(bits - 1)) - 1.0;
+  return static_cast<int64_t>(std::clamp(std::nearbyint(x / scale), -top, top));
+}
+
+int64_t bits_attr(const Node& node) {
+  const int64_t bits = node.attrs.get_int("membrane_bits");
+  if (bits < 2 || bits > 62)
+    throw Error("membrane_bits " + std::to_string(bits) + " is out of range; use 2 to 62");
+  return bits;
+}
+
+double input_scale(const Node& node) {
+  const double s = node.attrs.get_float("input_scale");
+  if (!(s > 0)) throw Error("input_scale " + std::to_string(s) + " must be positive");
+  return s;
+}
+
+// The integer codes of one array of a value on the grid `scale`, saturated to `bits`.
+void codes_of(const std::vector<double>& x, double scale, int64_t bits, std::vector<int64_t>& c) {
+  c.resize(x.size());
+  for (size_t i = 0; i < x.size(); ++i) c[i] = to_code(x[i], scale, bits);
+}
+
+std::vector<int64_t> integer_param(const Tensor& t, const std::string& role) {
+  std::vector<int64_t> out(t.data.size());
+  for (size_t i = 0; i < t.data.size(); ++i) {
+    out[i] = static_cast<int64_t>(t.data[i]);
+    if (static_cast<double>(out[i]) != t.data[i])
+      throw Error("parameter '" + role + "' of a fixed-point node holds the non-integer " +
+                  std::to_string(t.data[i]) + "; quantize the graph to give it integer codes");
+  }
+  return out;
+}
+
+// acc [co, positions] in accumulator units -> dequantized output on the out_scale grid.
+void requantize_channels(const Node& node, const std::vector<int64_t>& acc, int64_t channels,
+                         int64_t inner, const std::vector<int64_t>& multiplier, int64_t bits,
+                         double* y, bool channel_last) {
+  const int64_t shift = node.attrs.get_int("requant_shift");
+  const double out_scale = node.attrs.get_float("out_scale");
+  const auto n = static_cast<int64_t>(acc.size());
+  for (int64_t i = 0; i < n; ++i) {
+    const int64_t c = channel_last ? i % channels : i / inner;
+    y[i] = static_cast<double>(requantize(acc[static_cast<size_t>(i)],
+                                          multiplier[static_cast<size_t>(c)], shift, bits)) *
+           out_scale;
+  }
+}
+
+struct SynapticParams {
+  std::vector<int64_t> weight, bias, multiplier;
+};
+
+SynapticParams synaptic_params(NodeRun& run, int64_t out) {
+  SynapticParams p;
+  p.weight = integer_param(run.param("weight"), "weight");
+  const Tensor* bias = run.optional_param("bias");
+  p.bias = bias ? integer_param(*bias, "bias") : std::vector<int64_t>(static_cast<size_t>(out), 0);
+  p.multiplier = run.node.attrs.get_ints("requant_multiplier");
+  if (static_cast<int64_t>(p.bias.size()) != out ||
+      static_cast<int64_t>(p.multiplier.size()) != out)
+    throw Error("bias and requant_multiplier need one entry per output channel (" +
+                std::to_string(out) + ")");
+  return p;
+}
+
+void fixed_conv2d(NodeRun& run) {
+  run.expect_inputs(1, 1);
+  const Node& node = run.node;
+  const Tensor& wt = run.param("weight");
+  const Shape& xs = run.input(0).shape;
+  if (xs.size() != 3 || wt.shape.size() != 4)
+    throw Error("fixed-point conv2d needs x [Ci, H, W] and weight [Co, Ci/g, kh, kw]");
+  const int64_t ci = xs[0], h = xs[1], w = xs[2];
+  const int64_t co = wt.shape[0], cig = wt.shape[1], kh = wt.shape[2], kw = wt.shape[3];
+  const int64_t stride = node.attrs.get_int("stride"), pad = node.attrs.get_int("padding");
+  const int64_t groups = node.attrs.get_int("groups", 1);
+  if (stride < 1 || pad < 0 || groups < 1 || ci != cig * groups || co % groups != 0)
+    throw Error("fixed-point conv2d geometry is inconsistent: x " + shape_string(xs) +
+                ", weight " + shape_string(wt.shape));
+  const int64_t ho = (h + 2 * pad - kh) / stride + 1, wo = (w + 2 * pad - kw) / stride + 1;
+  if (ho < 1 || wo < 1) throw Error("kernel is larger than the padded input " + shape_string(xs));
+  const int64_t bits = bits_attr(node);
+  const double s_in = input_scale(node);
+  const SynapticParams p = synaptic_params(run, co);
+  std::vector<int64_t> pad_code(static_cast<size_t>(ci), 0);
+  if (node.attrs.has("pad_value")) {
+    const std::vector<double>& pv = node.attrs.get_floats("pad_value");
+    if (static_cast<int64_t>(pv.size()) != ci)
+      throw Error("pad_value needs one entry per input channel (" + std::to_string(ci) + ")");
+    codes_of(pv, s_in, bits, pad_code);
+  }
+  const int64_t co_per_group = co / groups, plane = ho * wo;
+  const double dense_macs = static_cast<double>(co * plane * cig * kh * kw);
+  std::vector<int64_t> x, acc;
+  for_each_step<double>(run, {co, ho, wo}, [&](int64_t t, double* y) {
+    codes_of(run.input(0).at(t), s_in, bits, x);
+    acc.assign(static_cast<size_t>(co * plane), 0);
+    for (int64_t o = 0; o < co; ++o) {
+      const int64_t g = o / co_per_group;
+      int64_t* out = acc.data() + o * plane;
+      for (int64_t c = 0; c < cig; ++c) {
+        const int64_t in_c = g * cig + c;
+        const int64_t* image = x.data() + in_c * h * w;
+        for (int64_t i = 0; i < kh; ++i)
+          for (int64_t j = 0; j < kw; ++j) {
+            const int64_t tap = p.weight[static_cast<size_t>(((o * cig + c) * kh + i) * kw + j)];
+            if (tap == 0) continue;
+            for (int64_t r = 0; r < ho; ++r) {
+              const int64_t hi = r * stride - pad + i;
+              for (int64_t q = 0; q < wo; ++q) {
+                const int64_t wi = q * stride - pad + j;
+                const bool inside = hi >= 0 && hi < h && wi >= 0 && wi < w;
+                out[r * wo + q] +=
+                    tap * (inside ? image[hi * w + wi] : pad_code[static_cast<size_t>(in_c)]);
+              }
+            }
+          }
+      }
+      for (int64_t k = 0; k < plane; ++k) out[k] += p.bias[static_cast<size_t>(o)];
+    }
+    requantize_channels(node, acc, co, plane, p.multiplier, bits, y, false);
+    count_synaptic(run.stats, run.input_value(0), run.input(0).at(t), dense_macs);
+  });
+  run.stats.dense_macs = dense_macs;
+}
+
+void fixed_linear(NodeRun& run) {
+  run.expect_inputs(1, 1);
+  const Tensor& wt = run.param("weight");
+  const Shape& xs = run.input(0).shape;
+  if (xs.empty() || wt.shape.size() != 2 || wt.shape[1] != xs.back())
+    throw Error("fixed-point linear needs x [..., in] and weight [out, in]; got x " +
+                shape_string(xs) + ", weight " + shape_string(wt.shape));
+  const int64_t in = xs.back(), out = wt.shape[0];
+  const int64_t rows = in == 0 ? 0 : numel(xs) / in;
+  const int64_t bits = bits_attr(run.node);
+  const double s_in = input_scale(run.node);
+  const SynapticParams p = synaptic_params(run, out);
+  Shape out_shape = xs;
+  out_shape.back() = out;
+  const double dense_macs = static_cast<double>(rows * in * out);
+  std::vector<int64_t> x, acc;
+  for_each_step<double>(run, out_shape, [&](int64_t t, double* y) {
+    codes_of(run.input(0).at(t), s_in, bits, x);
+    acc.assign(static_cast<size_t>(rows * out), 0);
+    for (int64_t r = 0; r < rows; ++r) {
+      int64_t* a = acc.data() + r * out;
+      for (int64_t o = 0; o < out; ++o) a[o] = p.bias[static_cast<size_t>(o)];
+      for (int64_t k = 0; k < in; ++k) {
+        const int64_t xk = x[static_cast<size_t>(r * in + k)];
+        if (xk == 0) continue;  // event-driven: a silent input adds nothing
+        for (int64_t o = 0; o < out; ++o) a[o] += xk * p.weight[static_cast<size_t>(o * in + k)];
+      }
+    }
+    requantize_channels(run.node, acc, out, 1, p.multiplier, bits, y, true);
+    count_synaptic(run.stats, run.input_value(0), run.input(0).at(t), dense_macs);
+  });
+  run.stats.dense_macs = dense_macs;
+}
+
+double rate(double events, double per_step, int64_t steps) {
+  const double denom = per_step * static_cast<double>(steps);
+  return denom > 0 ? events / denom : 0.0;
+}
+
+// The leak (v - v_reset) / tau in membrane codes: an arithmetic shift (floor) when tau is a
+// power of two 2^k, else round_half_even of the quotient in double.
+int64_t leak(int64_t d, double tau) {
+  int exponent = 0;
+  const double f = std::frexp(tau, &exponent);
+  if (f == 0.5 && exponent >= 1) return d >> (exponent - 1);
+  return round_half_even(static_cast<double>(d) / tau);
+}
+
+void fixed_lif(NodeRun& run) {
+  run.expect_inputs(1, 1);
+  const Attrs& a = run.node.attrs;
+  const double tau = a.get_float("tau");
+  if (!(tau > 0)) throw Error("tau " + std::to_string(tau) + " must be positive");
+  const int64_t bits = bits_attr(run.node);
+  const double s_in = input_scale(run.node);
+  const int64_t threshold = a.get_int("threshold_code");
+  const bool hard = a.has("reset_code");
+  const int64_t reset = hard ? a.get_int("reset_code") : 0;
+  const bool decay_input = a.get_bool("decay_input", true);
+  const Shape& xs = run.input(0).shape;
+  const int64_t n = numel(xs);
+  std::vector<int64_t> v(static_cast<size_t>(n), reset), x;
+  int64_t spikes = 0;
+  for_each_step<double>(run, xs, [&](int64_t t, double* y) {
+    codes_of(run.input(0).at(t), s_in, bits, x);
+    for (size_t i = 0; i < static_cast<size_t>(n); ++i) {
+      int64_t u = v[i];
+      u = decay_input ? u + leak(x[i] - (u - reset), tau) : u - leak(u - reset, tau) + x[i];
+      u = saturate(u, bits);
+      const bool fire = u >= threshold;
+      y[i] = fire ? 1.0 : 0.0;
+      if (fire) {
+        ++spikes;
+        u = hard ? reset : u - threshold;
+      }
+      v[i] = u;
+    }
+  });
+  run.stats.events = static_cast<double>(spikes);
+  run.stats.neurons = n;
+  run.stats.firing_rate = rate(run.stats.events, static_cast<double>(n), run.steps());
+}
+
+void fixed_multispike(NodeRun& run) {
+  run.expect_inputs(1, 1);
+  const Attrs& a = run.node.attrs;
+  const int64_t D = a.get_int("D");
+  const double norm = a.get_float("norm", static_cast<double>(D));
+  const std::vector<int64_t>& levels = a.get_ints("level_codes");
+  if (static_cast<int64_t>(levels.size()) != D)
+    throw Error("level_codes has " + std::to_string(levels.size()) + " entries; it needs D = " +
+                std::to_string(D));
+  const int64_t bits = bits_attr(run.node);
+  const double s_in = input_scale(run.node);
+  const Shape& xs = run.input(0).shape;
+  const int64_t n = numel(xs);
+  int64_t counts = 0, nonzero = 0;
+  std::vector<int64_t> x;
+  for_each_step<double>(run, xs, [&](int64_t t, double* y) {
+    codes_of(run.input(0).at(t), s_in, bits, x);
+    for (size_t i = 0; i < static_cast<size_t>(n); ++i) {
+      int64_t level = 0;  // n = #{k : code >= level_codes[k]}
+      while (level < D && x[i] >= levels[static_cast<size_t>(level)]) ++level;
+      y[i] = static_cast<double>(level) / norm;
+      counts += level;
+      if (level > 0) ++nonzero;
+    }
+  });
+  run.stats.events = static_cast<double>(counts);
+  run.stats.neurons = n;
+  run.stats.firing_rate =
+      rate(run.stats.events, static_cast<double>(n) * static_cast<double>(D), run.steps());
+  run.stats.nonzero_fraction = rate(static_cast<double>(nonzero), static_cast<double>(n),
+                                    run.steps());
+}
+
+}  // namespace
+
+void run_fixed_point(NodeRun& run, void (*generic)(NodeRun&)) {
+  switch (run.node.op) {
+    case Op::conv2d: return fixed_conv2d(run);
+    case Op::linear: return fixed_linear(run);
+    case Op::lif: return fixed_lif(run);
+    case Op::multispike: return fixed_multispike(run);
+    default: break;
+  }
+  run.precision = Precision::f64;
+  generic(run);
+  if (!run.node.attrs.has("out_scale")) return;
+  const double scale = run.node.attrs.get_float("out_scale");
+  if (!(scale > 0)) throw Error("out_scale " + std::to_string(scale) + " must be positive");
+  const int64_t bits = bits_attr(run.node);
+  for (std::vector<double>& step : run.output.steps)
+    for (double& y : step) y = static_cast<double>(to_code(y, scale, bits)) * scale;
+}
+
+}  // namespace ir::kernels

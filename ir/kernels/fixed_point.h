@@ -1,0 +1,35 @@
+// The fixed-point form (docs/ir.md "Fixed-point form"): a node with attribute `fixed_point`
+// runs here instead of through its float handler. conv2d and linear accumulate int64 products of
+// integer input codes and integer weights and requantize with an integer multiplier and shift;
+// lif and multispike compare integer membranes and codes against integer thresholds; every other
+// op computes in double from its (exactly representable) dequantized inputs and its real output
+// is requantized to the value's grid, so a simulator reproduces every number bit for bit.
+#pragma once
+
+#include <cstdint>
+
+#include "ir/kernels/node_run.h"
+
+namespace ir::kernels {
+
+// round(x) with ties to the even integer (the default rounding mode's nearbyint).
+int64_t round_half_even(double x);
+
+// v clamped to the signed range of `bits` bits: [-(2^(bits-1) - 1), 2^(bits-1) - 1] (symmetric,
+// so negation never overflows).
+int64_t saturate(int64_t v, int64_t bits);
+
+// round_half_even(acc * multiplier / 2^shift), exact in 128-bit integers, then saturated to
+// `bits`. shift is in [0, 126].
+int64_t requantize(int64_t acc, int64_t multiplier, int64_t shift, int64_t bits);
+
+// An integer multiplier m (|m| < 2^31) and shift s with m / 2^s ≈ ratio (ratio >= 0): the
+// requantization factor of an accumulator in one scale to a value in another.
+void requant_factor(double ratio, int64_t& multiplier, int64_t& shift);
+
+// Runs a `fixed_point` node: conv2d, linear, lif and multispike with the integer kernels of this
+// file, any other op with `generic` (its float handler) in double, then its real output, when
+// the node has `out_scale`, rounded half to even onto that grid and saturated to `membrane_bits`.
+void run_fixed_point(NodeRun& run, void (*generic)(NodeRun&));
+
+}  // namespace ir::kernels
