@@ -4,7 +4,6 @@
 
 #include <filesystem>
 #include <fstream>
-#include <regex>
 
 #include <nlohmann/json.hpp>
 
@@ -138,10 +137,13 @@ TEST_F(Cli, ErrorsGoToStderrWithANonZeroExitAndNoOutputFile) {
 TEST(Readme, OpensWithTheDemoAndTestCommandsAndCiRunsTheTestCommand) {
   const std::string readme = cli::read_file(testing_paths::source_dir() + "/README.md");
   const std::string ci = cli::read_file(testing_paths::source_dir() + "/.ci/run");
-  std::smatch m;
-  const std::regex block("```(?:sh|bash)?\\n([^\\n]+)\\n([^\\n]+)\\n```");
-  ASSERT_TRUE(std::regex_search(readme, m, block)) << "README must open with a code block of two commands";
-  const std::string demo = m[1], test = m[2];
+  // The first fenced block: its first line is the demo command, its second the test command.
+  const size_t fence = readme.find("```");
+  ASSERT_NE(fence, std::string::npos) << "README must open with a code block of two commands";
+  const size_t first = readme.find('\n', fence) + 1;
+  const size_t second = readme.find('\n', first) + 1;
+  const std::string demo = readme.substr(first, second - first - 1);
+  const std::string test = readme.substr(second, readme.find('\n', second) - second);
   EXPECT_NE(demo.find("neurotile demo"), std::string::npos) << demo;
   EXPECT_NE(test.find("ctest"), std::string::npos) << test;
   EXPECT_NE(ci.find(test), std::string::npos) << ".ci/run must run the README's test command: " << test;
