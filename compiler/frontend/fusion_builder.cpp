@@ -63,7 +63,8 @@ ValueId build_fusion_and_action(GraphBuilder& b, const ModelConfig& c, const Fus
   b.set_module("mwsf");
   ValueId z_v = in.z_v, z_l = in.z_l;
   const int64_t n_v = b.shape(z_v)[0], n_l = b.shape(z_l)[0], n_s = b.shape(in.z_s)[0];
-  ValueId memory = b.concat({z_v, z_l}, 0, "mwsf.input");
+  // Without MWSF layers the memory is [Z_v; Z_l] itself; each layer builds its own from Z_v, Z_l.
+  ValueId memory = c.mwsf_layers == 0 ? b.concat({z_v, z_l}, 0, "mwsf.input") : -1;
   for (int64_t i = 0; i < c.mwsf_layers; ++i) {
     memory = mwsf_layer(b, c, i, z_v, z_l, in.attention_mask);
     if (i + 1 < c.mwsf_layers) {

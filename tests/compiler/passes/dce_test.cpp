@@ -43,19 +43,17 @@ TEST(Dce, RemovesABranchThatReachesNoOutputWithItsValuesAndParameters) {
   EXPECT_EQ(out.find_value("dead.sn"), -1);
   EXPECT_EQ(out.find_value("dead.linear"), -1);
   EXPECT_EQ(out.params.count("dead.linear.weight"), 0u);
-  // The branch, and the builder's unread "mwsf.input" (below).
-  EXPECT_EQ(g.nodes.size() - out.nodes.size(), 3u);
-  EXPECT_EQ(g.values.size() - out.values.size(), 3u);
+  // Exactly the branch: the builder's own graph has no dead node (below).
+  EXPECT_EQ(g.nodes.size() - out.nodes.size(), 2u);
+  EXPECT_EQ(g.values.size() - out.values.size(), 2u);
 }
 
-// The builder concatenates [Z_v; Z_l] before the first MWSF layer, which builds its memory from
-// Z_v and Z_l directly: that concat is the tiny VLA's only dead node.
-TEST(Dce, RemovesOnlyTheUnreadMwsfInputConcatFromTheTinyVla) {
+// The builder emits no node whose output reaches no graph output: dce leaves the tiny VLA as is.
+TEST(Dce, FindsNothingToRemoveInTheBuildersTinyVla) {
   const ir::Graph& g = tiny_graph(1);
   const ir::Graph out = passes::dce(g);
-  EXPECT_EQ(g.nodes.size() - out.nodes.size(), 1u);
-  EXPECT_GE(g.find_value("mwsf.input"), 0);
-  EXPECT_EQ(out.find_value("mwsf.input"), -1);
+  EXPECT_EQ(out.nodes.size(), g.nodes.size());
+  EXPECT_EQ(out.values.size(), g.values.size());
   EXPECT_EQ(out.params.size(), g.params.size());
 }
 
