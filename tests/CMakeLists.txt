@@ -24,6 +24,9 @@ neurotile_test_suite(runtime_tests runtime neurotile_runtime neurotile_compiler)
 neurotile_test_suite(compiler_tests compiler neurotile_compiler)
 neurotile_test_suite(sim_tests sim neurotile_sim neurotile_compiler)
 neurotile_test_suite(tools_tests tools neurotile_compiler)
+# The tiny model in fixed-point form, shared by the binary and the simulator tests.
+target_sources(runtime_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tiny_model.cpp)
+target_sources(sim_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tiny_model.cpp)
 
 # The simulator bit for bit against the fixed-point interpreter on the paper-sized model.
 add_test(NAME simulate_libero_bit_exact

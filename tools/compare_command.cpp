@@ -80,7 +80,7 @@ Subject subject_of(const CompareArgs& a, ProgressLine& progress) {
   progress.update("lowering to the fixed-point form", 0, 0);
   const LoweredModel m = lower_to_inference(a.lowering, {});
   out.fixed = lower_to_fixed_point(m);
-  out.hw = runtime::load_hardware_profile(a.lowering.hw);
+  out.hw = m.hw;
   out.config = m.config;
   out.weight_bits = m.weight_bits;
   progress.update("partitioning and profiling traffic", 0, 0);

@@ -44,6 +44,7 @@ struct CompileArgs {
   std::string dump_path;
   std::string json;
   int64_t report_count = 1;
+  bool baselines = true;  // the report also runs rounded weights alone and float32
 };
 
 nlohmann::json pass_table(const std::vector<passes::PassReport>& reports) {
@@ -83,11 +84,32 @@ nlohmann::json quantization_table(const passes::QuantizationReport& r, int weigh
   fmt::print("min teacher forced {} ({}); end to end: min {}, action MAE {:.3g}, max error "
              "{:.3g}\n", percent(r.min_teacher_forced, 4), r.worst_teacher_forced,
              percent(r.min_free_running, 4), r.action_mae, r.action_max_error);
+  nlohmann::json baselines = nlohmann::json::array();
+  if (!r.baselines.empty()) {
+    Table runs({"run", "against", "min agreement", "action MAE", "max error", "spike-exact runs"});
+    auto exact = [](int64_t equal, int64_t of) { return fmt::format("{} of {}", equal, of); };
+    runs.add({"fixed point", "float64", percent(r.min_free_running, 4),
+              fmt::format("{:.3g}", r.action_mae), fmt::format("{:.3g}", r.action_max_error),
+              exact(r.spike_exact_observations, r.observations)});
+    for (const passes::EndToEnd& b : r.baselines) {
+      runs.add({b.name, b.reference, percent(b.min_agreement, 4), fmt::format("{:.3g}", b.action_mae),
+                fmt::format("{:.3g}", b.action_max_error),
+                exact(b.spike_exact_observations, b.observations)});
+      baselines.push_back({{"name", b.name}, {"reference", b.reference},
+                           {"spike_agreement_min", b.min_agreement}, {"action_mae", b.action_mae},
+                           {"action_max_err", b.action_max_error},
+                           {"spike_exact_observations", b.spike_exact_observations}});
+    }
+    fmt::print("end to end, free running, beside runs without this quantizer (one flipped spike "
+               "decorrelates the rest of a run: docs/ir.md):\n{}", runs.str());
+  }
   return {{"weight_bits", weight_bits},
           {"observations", r.observations},
+          {"baselines", baselines},
           {"spike_agreement_min", r.min_teacher_forced},
           {"worst_layer", r.worst_teacher_forced},
           {"end_to_end", {{"spike_agreement_min", r.min_free_running},
+                          {"spike_exact_observations", r.spike_exact_observations},
                           {"action_mae", r.action_mae},
                           {"action_max_err", r.action_max_error}}},
           {"layers", layers}};
@@ -166,10 +188,13 @@ void run_compile(CompileArgs a) {
   std::optional<passes::QuantizationReport> report;
   if (a.report_count > 0) {
     progress.update("measuring the quantization error", 0, 0);
-    report = passes::report_quantization(m.inference, fixed, evaluation_inputs(m, a.report_count));
+    passes::ReportOptions options;
+    options.baseline_weight_bits = a.baselines ? m.weight_bits : 0;
+    report = passes::report_quantization(m.inference, fixed, evaluation_inputs(m, a.report_count),
+                                         options);
     lap("quantization_report");
   }
-  const runtime::HardwareProfile hw = runtime::load_hardware_profile(a.lowering.hw);
+  const runtime::HardwareProfile& hw = m.hw;
   std::optional<mapping::CoreMap> map;
   if (a.emit == "ntb") {
     progress.update("mapping onto " + a.lowering.hw + " with the " + a.strategy + " placer", 0, 0);
@@ -242,6 +267,10 @@ void add_compile_command(CLI::App& app) {
   cmd->add_option("--dump-path", args->dump_path, "where --dump-ir writes (default OUTPUT.PASS)");
   cmd->add_option("--report-count", args->report_count,
                   "held-out observations for the quantization report (default 1, 0: none)");
+  cmd->add_flag("--baselines,!--no-baselines", args->baselines,
+                "the report also runs the float graph with rounded weights and in float32, to "
+                "tell the quantizer's error from the model's sensitivity (default on; on libero "
+                "they add about 30 s and 1 GiB)");
   cmd->add_option("--json", args->json, "also write the facts as JSON to this file");
   cmd->callback([args] { run_compile(*args); });
 }

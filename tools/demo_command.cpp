@@ -68,8 +68,9 @@ void run_demo(const DemoArgs& a) {
             json("init-checkpoint.json")});
   run_step({"inspect", ckpt, "--json", json("inspect.json")});
   const std::string binary = (fs::path(a.out) / (a.model + ".ntb")).string();
-  run_step({"compile", ckpt, "--hw", a.hw, "--strategy", "anneal", "-o", binary, "--json",
-            json("compile.json")});
+  // Without the report's baseline runs (about 30 s on libero): `compile` alone shows them.
+  run_step({"compile", ckpt, "--hw", a.hw, "--strategy", "anneal", "--no-baselines", "-o", binary,
+            "--json", json("compile.json")});
   run_step({"simulate", binary, "--synthetic", "--seed", seed, "--chunks", "2",
             "--cache-instruction", "--check", "--json", json("simulate.json")});
   // The compiled binary's partition and traffic serve every strategy: only placement differs.
@@ -94,6 +95,12 @@ void run_demo(const DemoArgs& a) {
                            compile["resources"]["tiles_used"].get<int64_t>(),
                            compile["resources"]["tiles_available"].get<int64_t>(),
                            compile["resources"]["tiles_unfolded"].get<int64_t>())});
+  const nlohmann::json& q = compile["quantization"];
+  summary.add({fmt::format("fixed point ({}-bit) vs float: teacher forced, MAE",
+                           q["weight_bits"].get<int>()),
+               fmt::format("{} of spikes in the worst layer; actions {:.3g}",
+                           percent(q["spike_agreement_min"].get<double>(), 2),
+                           q["end_to_end"]["action_mae"].get<double>())});
   summary.add({"latency, first chunk",
                fmt::format("{} cycles = {:.1f} us", simulate["latency"]["cycles"].get<int64_t>(),
                            simulate["latency"]["us"].get<double>())});

@@ -47,8 +47,9 @@ std::vector<std::string> observation_files(const std::string& dir) {
 }  // namespace
 
 LoweredModel lower_to_inference(const LoweringArgs& args, const passes::PipelineOptions& pipeline) {
-  const runtime::HardwareProfile hw = runtime::load_hardware_profile(args.hw);
   LoweredModel out;
+  out.hw = runtime::load_hardware_profile(args.hw);
+  const runtime::HardwareProfile& hw = out.hw;
   out.weight_bits = args.weight_bits != 0 ? args.weight_bits : hw.weight_bits;
   out.membrane_bits = hw.membrane_bits;
   if (std::find(hw.allowed_weight_bits.begin(), hw.allowed_weight_bits.end(), out.weight_bits) ==

@@ -13,6 +13,7 @@
 #include "compiler/passes/pipeline.h"
 #include "ir/graph.h"
 #include "ir/interpreter.h"
+#include "runtime/hardware_profile.h"
 
 namespace tools {
 
@@ -35,6 +36,7 @@ struct LoweredModel {
   frontend::ModelConfig config;
   ir::Graph inference;                   // float, after the pass pipeline
   std::vector<passes::PassReport> passes;
+  runtime::HardwareProfile hw;           // the profile that set the widths
   int weight_bits = 8;
   int membrane_bits = 24;                // the profile's saturating width
   std::vector<ir::Inputs> calibration;   // bound graph inputs, one per observation

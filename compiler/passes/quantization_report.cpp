@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "compiler/passes/quantize.h"
 #include "ir/error.h"
 
 namespace passes {
@@ -58,20 +59,71 @@ ir::Graph single_neuron(const ir::Graph& g, int32_t index) {
   return s;
 }
 
+// Accumulates, over observations, how many neuron outputs of a run equal a reference run's, per
+// layer, and the absolute error of the action chunk.
+class Agreement {
+ public:
+  Agreement(const std::vector<LayerAgreement>& layers, std::string action)
+      : layers_(layers), action_(std::move(action)), equal_(layers.size(), 0),
+        elements_(layers.size(), 0) {}
+
+  void add(const ir::RunResult& reference, const ir::RunResult& run) {
+    bool every_spike_equal = true;
+    for (size_t i = 0; i < layers_.size(); ++i) {
+      const std::string& name = layers_[i].name;
+      const ir::Trace& want = reference.values.at(name);
+      const int64_t equal = equal_elements(want, run.values.at(name), name);
+      const int64_t elements = element_count(want);
+      equal_[i] += equal;
+      elements_[i] += elements;
+      every_spike_equal = every_spike_equal && equal == elements;
+    }
+    ++observations_;
+    spike_exact_ += every_spike_equal;
+    const ir::Trace& a = reference.values.at(action_);
+    const ir::Trace& b = run.values.at(action_);
+    for (size_t t = 0; t < a.steps.size(); ++t)
+      for (size_t k = 0; k < a.steps[t].size(); ++k) {
+        const double e = std::abs(a.steps[t][k] - b.steps.at(t).at(k));
+        abs_sum_ += e;
+        max_error_ = std::max(max_error_, e);
+        ++action_elements_;
+      }
+  }
+
+  double fraction(size_t layer) const {
+    return static_cast<double>(equal_[layer]) /
+           static_cast<double>(std::max<int64_t>(elements_[layer], 1));
+  }
+  int64_t elements(size_t layer) const { return elements_[layer]; }
+
+  EndToEnd finish(std::string name, std::string reference) const {
+    EndToEnd e{std::move(name), std::move(reference), 1, 0, max_error_, spike_exact_, observations_};
+    for (size_t i = 0; i < layers_.size(); ++i) e.min_agreement = std::min(e.min_agreement, fraction(i));
+    e.action_mae = action_elements_ > 0 ? abs_sum_ / static_cast<double>(action_elements_) : 0;
+    return e;
+  }
+
+ private:
+  const std::vector<LayerAgreement>& layers_;
+  std::string action_;
+  std::vector<int64_t> equal_, elements_;
+  double abs_sum_ = 0, max_error_ = 0;
+  int64_t action_elements_ = 0;
+  int64_t spike_exact_ = 0, observations_ = 0;
+};
+
 }  // namespace
 
 QuantizationReport report_quantization(const ir::Graph& float_graph, const ir::Graph& fixed_graph,
-                                       const std::vector<ir::Inputs>& inputs) {
+                                       const std::vector<ir::Inputs>& inputs,
+                                       const ReportOptions& options) {
   if (inputs.empty())
     throw ir::Error("report_quantization needs at least one observation to compare on");
   if (float_graph.outputs.empty())
     throw ir::Error("graph '" + float_graph.model + "' has no outputs to compare");
-  struct Layer {
-    int32_t fixed_node;
-    int64_t tf_equal = 0, fr_equal = 0;
-  };
   QuantizationReport report;
-  std::vector<Layer> layers;
+  std::vector<int32_t> fixed_nodes;  // the fixed graph's node of each layer
   for (const ir::Node& node : float_graph.nodes) {
     if (!is_neuron(node.op)) continue;
     const std::string& name = float_graph.value(node.outputs.at(0)).name;
@@ -81,7 +133,7 @@ QuantizationReport report_quantization(const ir::Graph& float_graph, const ir::G
       throw ir::Error("neuron layer '" + name + "' of the float graph is not a neuron layer of "
                       "the fixed-point graph; compare a graph with its own quantize result");
     report.layers.push_back({name, node.module, ir::op_name(node.op), 0, 0, 0});
-    layers.push_back({producer});
+    fixed_nodes.push_back(producer);
   }
   const std::string action = float_graph.value(float_graph.outputs[0]).name;
   // Each layer alone, fed the fixed graph's input to it; and the values each run must keep
@@ -92,54 +144,71 @@ QuantizationReport report_quantization(const ir::Graph& float_graph, const ir::G
   outputs.keep.insert(action);
   ir::RunOptions forcing;  // the same fed with the float spikes, keeping each layer's input
   forcing.precision = ir::Precision::f64;
-  for (size_t i = 0; i < layers.size(); ++i) {
-    alone.push_back(single_neuron(fixed_graph, layers[i].fixed_node));
+  for (size_t i = 0; i < fixed_nodes.size(); ++i) {
+    alone.push_back(single_neuron(fixed_graph, fixed_nodes[i]));
     outputs.keep.insert(report.layers[i].name);
     forcing.keep.insert(alone.back().value(alone.back().inputs[0]).name);
   }
-  double abs_sum = 0;
-  int64_t action_elements = 0;
+  ir::RunOptions outputs_f32 = outputs;
+  outputs_f32.precision = ir::Precision::f32;
+  const bool baselines = options.baseline_weight_bits != 0;
+  const ir::Graph rounded =
+      baselines ? round_weights(float_graph, options.baseline_weight_bits) : ir::Graph{};
+  Agreement free_running(report.layers, action), weights_only(report.layers, action),
+      float32(report.layers, action), arithmetic(report.layers, action);
+  std::vector<int64_t> tf_equal(report.layers.size(), 0);
   for (const ir::Inputs& obs : inputs) {
+    const ir::Inputs float_inputs = ir::select_inputs(float_graph, obs);
     const ir::Inputs fixed_inputs = ir::select_inputs(fixed_graph, obs);
-    const ir::RunResult ref = ir::run(float_graph, ir::select_inputs(float_graph, obs), outputs);
-    const ir::RunResult free = ir::run(fixed_graph, fixed_inputs, outputs);
-    for (const LayerAgreement& l : report.layers) forcing.feeds[l.name] = ref.values.at(l.name);
-    const ir::RunResult forced = ir::run(fixed_graph, fixed_inputs, forcing);
-    for (size_t i = 0; i < layers.size(); ++i) {
-      const std::string& name = report.layers[i].name;
-      const ir::Trace& want = ref.values.at(name);
-      const ir::Graph& one = alone[i];
-      ir::RunOptions feed;
-      feed.precision = ir::Precision::f64;
-      const std::string& x = one.value(one.inputs[0]).name;
-      feed.feeds[x] = forced.values.at(x);
-      const ir::RunResult got = ir::run(one, {}, feed);
-      layers[i].tf_equal += equal_elements(want, got.values.at(name), name);
-      layers[i].fr_equal += equal_elements(want, free.values.at(name), name);
-      report.layers[i].elements += element_count(want);
-    }
-    const ir::Trace& a = ref.values.at(action);
-    const ir::Trace& b = free.values.at(action);
-    for (size_t t = 0; t < a.steps.size(); ++t)
-      for (size_t k = 0; k < a.steps[t].size(); ++k) {
-        const double e = std::abs(a.steps[t][k] - b.steps.at(t).at(k));
-        abs_sum += e;
-        report.action_max_error = std::max(report.action_max_error, e);
-        ++action_elements;
+    const ir::RunResult ref = ir::run(float_graph, float_inputs, outputs);
+    ir::RunResult free = ir::run(fixed_graph, fixed_inputs, outputs);
+    {
+      for (const LayerAgreement& l : report.layers) forcing.feeds[l.name] = ref.values.at(l.name);
+      const ir::RunResult forced = ir::run(fixed_graph, fixed_inputs, forcing);
+      for (size_t i = 0; i < alone.size(); ++i) {
+        const std::string& name = report.layers[i].name;
+        const ir::Graph& one = alone[i];
+        ir::RunOptions feed;
+        feed.precision = ir::Precision::f64;
+        const std::string& x = one.value(one.inputs[0]).name;
+        feed.feeds[x] = forced.values.at(x);
+        const ir::RunResult got = ir::run(one, {}, feed);
+        tf_equal[i] += equal_elements(ref.values.at(name), got.values.at(name), name);
       }
+    }
+    free_running.add(ref, free);
+    if (baselines) {
+      {
+        const ir::RunResult r = ir::run(rounded, float_inputs, outputs);
+        weights_only.add(ref, r);
+        arithmetic.add(r, free);
+      }
+      free = {};
+      float32.add(ref, ir::run(float_graph, float_inputs, outputs_f32));
+    }
     ++report.observations;
   }
-  report.action_mae = action_elements > 0 ? abs_sum / static_cast<double>(action_elements) : 0;
-  for (size_t i = 0; i < layers.size(); ++i) {
+  const EndToEnd fixed_point = free_running.finish("fixed point", "float64");
+  report.min_free_running = fixed_point.min_agreement;
+  report.action_mae = fixed_point.action_mae;
+  report.action_max_error = fixed_point.action_max_error;
+  report.spike_exact_observations = fixed_point.spike_exact_observations;
+  for (size_t i = 0; i < report.layers.size(); ++i) {
     LayerAgreement& l = report.layers[i];
-    const double n = static_cast<double>(std::max<int64_t>(l.elements, 1));
-    l.teacher_forced = static_cast<double>(layers[i].tf_equal) / n;
-    l.free_running = static_cast<double>(layers[i].fr_equal) / n;
+    l.elements = free_running.elements(i);
+    l.teacher_forced = static_cast<double>(tf_equal[i]) /
+                       static_cast<double>(std::max<int64_t>(l.elements, 1));
+    l.free_running = free_running.fraction(i);
     if (l.teacher_forced < report.min_teacher_forced) {
       report.min_teacher_forced = l.teacher_forced;
       report.worst_teacher_forced = l.name;
     }
-    report.min_free_running = std::min(report.min_free_running, l.free_running);
+  }
+  if (baselines) {
+    const std::string bits = std::to_string(options.baseline_weight_bits);
+    report.baselines = {weights_only.finish("float64, weights rounded to " + bits + " bit", "float64"),
+                        float32.finish("float32", "float64"),
+                        arithmetic.finish("fixed point", "float64, weights rounded to " + bits + " bit")};
   }
   return report;
 }
@@ -154,6 +223,11 @@ std::string describe(const QuantizationReport& r) {
       << ", min teacher forced " << 100.0 * r.min_teacher_forced << " % ("
       << r.worst_teacher_forced << "), min free running " << 100.0 * r.min_free_running
       << " %, action MAE " << r.action_mae << ", max error " << r.action_max_error;
+  for (const EndToEnd& b : r.baselines)
+    out << "\n  " << b.name << " against " << b.reference << ": min free running "
+        << 100.0 * b.min_agreement << " %, action MAE " << b.action_mae << ", max error "
+        << b.action_max_error << ", " << b.spike_exact_observations << " of " << b.observations
+        << " observations spike for spike equal";
   return out.str();
 }
 

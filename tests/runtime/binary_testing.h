@@ -16,15 +16,15 @@
 #include "runtime/hardware_profile.h"
 #include "runtime/program.h"
 #include "runtime/schema/neurotile_generated.h"
+#include "tests/tiny_model.h"
 
 namespace binary_testing {
 
 namespace fbs = ::neurotile::schema;
 
-// tiny (models/tiny.json) on a synthetic checkpoint, through the float pipeline and quantize.
-const ir::Graph& tiny_fixed_graph();
-// One synthetic observation bound as tiny's graph inputs.
-const ir::Inputs& tiny_observation();
+// tiny in fixed-point form and one observation of it (tests/tiny_model.h).
+using tiny_model::tiny_fixed_graph;
+using tiny_model::tiny_observation;
 // A 4 x 3 mesh per chip, 16 chips at most, every other field off its default.
 runtime::HardwareProfile test_profile();
 // The core map of `graph` on `profile` described above, at most `slices_per_chip` slices on a

@@ -10,13 +10,13 @@
 #include "ir/interpreter.h"
 #include "runtime/hardware_profile.h"
 #include "runtime/program.h"
+#include "tests/tiny_model.h"
 
 namespace sim_testing {
 
-// tiny (models/tiny.json) through the float pipeline and quantize (made once).
-const ir::Graph& tiny_fixed_graph();
-// One synthetic observation bound as tiny's graph inputs (made once).
-const ir::Inputs& tiny_observation();
+// tiny in fixed-point form and one observation of it (tests/tiny_model.h).
+using tiny_model::tiny_fixed_graph;
+using tiny_model::tiny_observation;
 // tiny mapped with `placer` onto the profile `profile` (models/hw/<profile>.json) with uniform
 // traffic on `chips` chips (0: the fewest that hold every weight), emitted as a binary and loaded
 // back: the Program the simulator sees (made once per placer, profile and chips).

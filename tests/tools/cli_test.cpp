@@ -119,6 +119,27 @@ TEST_F(Cli, CompileFoldsTheTrainingFormAndReportsEveryPass) {
   EXPECT_NE(cli::read_file(dir_ + "/t.ir.fold_batchnorm").find("= lif["), std::string::npos);
 }
 
+// The whole job in one command, on tiny: every step's JSON and both pictures land in --out, the
+// summary reports the quantization error and a bit-exact simulation, and the compile skips the
+// report's baseline runs (`compile` alone makes them).
+TEST_F(Cli, DemoRunsEveryStepOnTinyAndSummarisesThem) {
+  const std::string out = dir_ + "/demo";
+  const auto r = cli::run("demo --model tiny --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* file : {"init-checkpoint.json", "inspect.json", "compile.json", "simulate.json",
+                           "compare.json", "core-map.svg", "simulation.svg", "tiny.ntb"})
+    EXPECT_TRUE(std::filesystem::exists(out + "/" + file)) << file;
+  EXPECT_NE(r.out.find("demo summary (tiny"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("teacher forced, MAE"), std::string::npos) << r.out;
+  const size_t exact = r.out.find("bit-exact with the fixed-point interpreter");
+  ASSERT_NE(exact, std::string::npos) << r.out;
+  const std::string line = r.out.substr(exact, r.out.find('\n', exact) - exact);
+  EXPECT_NE(line.find(" yes"), std::string::npos) << line;
+  const auto q = json_file(out + "/compile.json")["quantization"];
+  EXPECT_TRUE(q["baselines"].empty());
+  EXPECT_GT(q["spike_agreement_min"].get<double>(), 0.9);
+}
+
 TEST_F(Cli, ErrorsGoToStderrWithANonZeroExitAndNoOutputFile) {
   const std::string bad = dir_ + "/bad.safetensors";
   std::ofstream(bad) << "not a checkpoint";

@@ -38,6 +38,17 @@ TEST_F(CompileCli, CompileReportsTheQuantizationErrorInItsJson) {
   EXPECT_LE(q["spike_agreement_min"].get<double>(), 1.0);
   for (const char* key : {"spike_agreement_min", "action_mae", "action_max_err"})
     EXPECT_TRUE(q["end_to_end"].contains(key)) << key;
+  // Beside it, the runs without this quantizer: rounded weights, float32, and the integer
+  // arithmetic against the rounded weights.
+  ASSERT_EQ(q["baselines"].size(), 3u);
+  EXPECT_EQ(q["baselines"][0]["name"], "float64, weights rounded to 16 bit");
+  EXPECT_EQ(q["baselines"][1]["name"], "float32");
+  EXPECT_EQ(q["baselines"][2]["reference"], q["baselines"][0]["name"]);
+  for (const auto& b : q["baselines"])
+    for (const char* key : {"spike_agreement_min", "action_mae", "action_max_err",
+                            "spike_exact_observations"})
+      EXPECT_TRUE(b.contains(key)) << b.dump() << " " << key;
+  EXPECT_NE(r.out.find("spike-exact runs"), std::string::npos) << r.out;
   // The emitted graph is the fixed-point form.
   EXPECT_NE(cli::read_file(dir_ + "/t16.ir").find("fixed_point"), std::string::npos);
 }

@@ -213,19 +213,79 @@ TEST(Quantize, SixteenBitWeightsKeepEveryLayersSpikesWhenTeacherForced) {
 }
 
 // Against the float graph with the same rounded weights, what remains is the integer arithmetic
-// (activation grids, integer membranes and thresholds, requantization).
-TEST(Quantize, IntegerArithmeticAddsAlmostNothingToTheWeightRounding) {
+// (activation grids, integer membranes and thresholds, bias codes, requantization): teacher
+// forced it flips at most 0.1 % of any layer's outputs. (Free running, one flip anywhere
+// decorrelates the rest of the run, so that is reported, not bounded: docs/ir.md.)
+TEST(Quantize, IntegerArithmeticFlipsFewSpikesBeyondTheWeightRounding) {
   const ir::Graph rounded = passes::round_weights(tiny_inference_graph(), 16);
   const passes::QuantizationReport r =
       passes::report_quantization(rounded, tiny_fixed(16), evaluation());
   std::cout << "16-bit weights against the float graph with the same rounded weights:\n"
             << passes::describe(r) << "\n";
-  std::cout << "weight rounding alone (float graph vs rounded float graph): action MAE "
-            << passes::report_quantization(tiny_inference_graph(), rounded, evaluation()).action_mae
-            << "\n";
   for (const passes::LayerAgreement& l : r.layers)
-    EXPECT_GE(l.free_running, 0.995) << l.name;
-  EXPECT_LE(r.action_mae, 1e-2);
+    EXPECT_GE(l.teacher_forced, 0.999) << l.name;
+}
+
+TEST(QuantizationReport, AGraphAgainstItselfAgreesSpikeForSpikeOnEveryObservation) {
+  passes::ReportOptions options;
+  options.baseline_weight_bits = 16;
+  const passes::QuantizationReport r = passes::report_quantization(
+      tiny_inference_graph(), tiny_inference_graph(), evaluation(), options);
+  EXPECT_EQ(r.min_teacher_forced, 1.0);
+  EXPECT_EQ(r.min_free_running, 1.0);
+  EXPECT_EQ(r.action_mae, 0.0);
+  EXPECT_EQ(r.spike_exact_observations, r.observations);
+  EXPECT_EQ(r.observations, static_cast<int64_t>(evaluation().size()));
+}
+
+// The baselines are the same runs the report makes of those graphs on their own: the rounded-
+// weight float graph against the float graph, the fixed graph against the rounded-weight graph.
+TEST(QuantizationReport, BaselinesAreTheRoundedWeightRunAndTheFloat32RunOfTheSameObservations) {
+  passes::ReportOptions options;
+  options.baseline_weight_bits = 16;
+  const passes::QuantizationReport r = passes::report_quantization(
+      tiny_inference_graph(), tiny_fixed(16), evaluation(), options);
+  ASSERT_EQ(r.baselines.size(), 3u);
+  const ir::Graph rounded = passes::round_weights(tiny_inference_graph(), 16);
+  const passes::QuantizationReport weights =
+      passes::report_quantization(tiny_inference_graph(), rounded, evaluation());
+  const passes::QuantizationReport arithmetic =
+      passes::report_quantization(rounded, tiny_fixed(16), evaluation());
+  const auto same = [](const passes::EndToEnd& b, const passes::QuantizationReport& q) {
+    EXPECT_EQ(b.min_agreement, q.min_free_running) << b.name;
+    EXPECT_EQ(b.action_mae, q.action_mae) << b.name;
+    EXPECT_EQ(b.action_max_error, q.action_max_error) << b.name;
+    EXPECT_EQ(b.spike_exact_observations, q.spike_exact_observations) << b.name;
+  };
+  same(r.baselines[0], weights);
+  same(r.baselines[2], arithmetic);
+  EXPECT_EQ(r.baselines[2].reference, r.baselines[0].name);
+  // float32: count the observations whose every neuron output equals float64's.
+  int64_t exact = 0;
+  for (const ir::Inputs& obs : evaluation()) {
+    ir::RunOptions o;
+    o.keep_all = true;
+    o.precision = ir::Precision::f64;
+    const ir::RunResult a = ir::run(tiny_inference_graph(), obs, o);
+    o.precision = ir::Precision::f32;
+    const ir::RunResult b = ir::run(tiny_inference_graph(), obs, o);
+    bool equal = true;
+    for (const ir::Node& n : tiny_inference_graph().nodes)
+      if (n.op == ir::Op::lif || n.op == ir::Op::multispike) {
+        const std::string& name = tiny_inference_graph().value(n.outputs[0]).name;
+        equal = equal && a.values.at(name).steps == b.values.at(name).steps;
+      }
+    exact += equal;
+  }
+  EXPECT_EQ(r.baselines[1].name, "float32");
+  EXPECT_EQ(r.baselines[1].spike_exact_observations, exact);
+  EXPECT_EQ(r.baselines[1].observations, r.observations);
+  // The fixed-point figures themselves do not depend on the baselines being asked for.
+  const passes::QuantizationReport plain =
+      passes::report_quantization(tiny_inference_graph(), tiny_fixed(16), evaluation());
+  EXPECT_TRUE(plain.baselines.empty());
+  EXPECT_EQ(plain.action_mae, r.action_mae);
+  EXPECT_EQ(plain.min_teacher_forced, r.min_teacher_forced);
 }
 
 TEST(Quantize, EightBitWeightsAreReportedAndAgreeLessThanSixteen) {
