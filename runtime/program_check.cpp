@@ -131,6 +131,12 @@ void check_fixed_point_attributes(const ir::Graph& g) {
     };
     int_in("membrane_bits", 2, 62);
     int_in("requant_shift", 0, 126);
+    int_in("bias_shift", 0, 30);
+    if (a.has("requant_shift") && a.has("bias_shift") &&
+        a.get_int("requant_shift") + a.get_int("bias_shift") > 126)
+      throw ir::Error(node_label(g, n) + " attributes 'requant_shift' + 'bias_shift' must be at "
+                      "most 126; they are " + num(a.get_int("requant_shift")) + " + " +
+                      num(a.get_int("bias_shift")));
     ints_in("requant_multiplier", -(int64_t{1} << 31) + 1, (int64_t{1} << 31) - 1);
     int_in("threshold_code", -kCodeLimit, kCodeLimit);
     int_in("reset_code", -kCodeLimit, kCodeLimit);

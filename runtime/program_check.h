@@ -30,7 +30,8 @@ void check_graph_references(const ir::Graph& graph);
 
 // The integer ranges a fixed-point node's attributes must keep for integer kernels (the
 // interpreter's and the simulator's) to run without overflow, where present: membrane_bits in
-// [2, 62], weight_bits 4, 8 or 16, requant_shift in [0, 126], |requant_multiplier| < 2^31,
+// [2, 62], weight_bits 4, 8 or 16, requant_shift in [0, 126], bias_shift in [0, 30] with
+// requant_shift + bias_shift <= 126, |requant_multiplier| < 2^31,
 // threshold_code, reset_code and level_codes within +-2^62, out_scale and input_scale positive
 // and finite. passes::quantize always stays inside them; a binary that does not is corrupt.
 void check_fixed_point_attributes(const ir::Graph& graph);

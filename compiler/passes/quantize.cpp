@@ -130,25 +130,53 @@ ir::Graph round_weights(ir::Graph g, int weight_bits) {
 
 namespace {
 
-// conv2d / linear: per-output-channel weight codes, bias codes in accumulator units
-// (input scale x weight scale) and the integer requantization onto the output grid.
+// The fraction bits a bias code carries below the accumulator unit: as many as kBiasFraction,
+// fewer where acc x 2^f + bias could leave 62 bits or a code could leave the 53 bits a double
+// holds exactly. |acc| <= sum_k |w_code[c][k]| (2^(B-1) - 1): every input code is clamped to B
+// bits.
+int64_t bias_fraction_bits(const ir::Tensor& codes, const ir::Tensor& bias,
+                           const std::vector<double>& unit, int membrane_bits) {
+  constexpr int64_t kBiasFraction = 12;
+  const auto channels = static_cast<int64_t>(unit.size());
+  const int64_t per = channels == 0 ? 0 : codes.numel() / channels;
+  const double top = std::ldexp(1.0, membrane_bits - 1) - 1.0;
+  int64_t f = kBiasFraction;
+  for (int64_t c = 0; c < channels; ++c) {
+    double taps = 0;
+    for (int64_t i = 0; i < per; ++i) taps += std::abs(codes.data[static_cast<size_t>(c * per + i)]);
+    const double b = std::abs(bias.data[static_cast<size_t>(c)] / unit[static_cast<size_t>(c)]);
+    while (f > 0 && ((taps * top + b) * std::ldexp(1.0, static_cast<int>(f)) >= std::ldexp(1.0, 61) ||
+                     b * std::ldexp(1.0, static_cast<int>(f)) >= std::ldexp(1.0, 52)))
+      --f;
+  }
+  return f;
+}
+
+// conv2d / linear: per-output-channel weight codes, bias codes in 2^-bias_shift accumulator
+// units (input scale x weight scale) and the integer requantization onto the output grid.
 void quantize_synaptic(ir::Graph& g, ir::Node& node, double s_in, double s_out,
                        const QuantizeOptions& o) {
   WeightCodes q = weight_codes(g.param(node.params.at("weight")), o.weight_bits);
   ir::Tensor codes = std::move(q.codes);
   const std::vector<double>& scale = q.scale;
   const auto channels = static_cast<int64_t>(scale.size());
-  std::vector<double> ratio(scale.size());
-  for (size_t c = 0; c < scale.size(); ++c) ratio[c] = s_in * scale[c] / s_out;
+  std::vector<double> ratio(scale.size()), unit(scale.size());
+  for (size_t c = 0; c < scale.size(); ++c) {
+    unit[c] = s_in * scale[c];
+    ratio[c] = unit[c] / s_out;
+  }
   if (node.params.count("bias")) {
     const ir::Tensor& b = g.param(node.params.at("bias"));
+    const int64_t f = bias_fraction_bits(codes, b, unit, o.membrane_bits);
     ir::Tensor bias_codes = ir::make_tensor(b.shape, 0.0, ir::DType::i64);
     for (int64_t c = 0; c < channels; ++c)
-      bias_codes.data[static_cast<size_t>(c)] = static_cast<double>(
-          round_half_even(b.data[static_cast<size_t>(c)] / (s_in * scale[static_cast<size_t>(c)])));
+      bias_codes.data[static_cast<size_t>(c)] = static_cast<double>(round_half_even(
+          std::ldexp(b.data[static_cast<size_t>(c)] / unit[static_cast<size_t>(c)],
+                     static_cast<int>(f))));
     const std::string key = fresh_key(g, node.name + ".fixed.bias");
     g.params[key] = std::move(bias_codes);
     node.params["bias"] = key;
+    node.attrs.set("bias_shift", f);
   }
   const std::string key = fresh_key(g, node.name + ".fixed.weight");
   g.params[key] = std::move(codes);

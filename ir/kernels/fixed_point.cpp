@@ -86,11 +86,12 @@ std::vector<int64_t> integer_param(const Tensor& t, const std::string& role) {
   return out;
 }
 
-// acc [co, positions] in accumulator units -> dequantized output on the out_scale grid.
+// acc [co, positions] in 2^-bias_shift accumulator units -> dequantized output on the
+// out_scale grid.
 void requantize_channels(const Node& node, const std::vector<int64_t>& acc, int64_t channels,
                          int64_t inner, const std::vector<int64_t>& multiplier, int64_t bits,
                          double* y, bool channel_last) {
-  const int64_t shift = node.attrs.get_int("requant_shift");
+  const int64_t shift = node.attrs.get_int("requant_shift") + node.attrs.get_int("bias_shift", 0);
   const double out_scale = node.attrs.get_float("out_scale");
   const auto n = static_cast<int64_t>(acc.size());
   for (int64_t i = 0; i < n; ++i) {
@@ -103,6 +104,7 @@ void requantize_channels(const Node& node, const std::vector<int64_t>& acc, int6
 
 struct SynapticParams {
   std::vector<int64_t> weight, bias, multiplier;
+  int64_t bias_shift = 0;  // fraction bits of the bias codes below the accumulator unit
 };
 
 SynapticParams synaptic_params(NodeRun& run, int64_t out) {
@@ -111,11 +113,22 @@ SynapticParams synaptic_params(NodeRun& run, int64_t out) {
   const Tensor* bias = run.optional_param("bias");
   p.bias = bias ? integer_param(*bias, "bias") : std::vector<int64_t>(static_cast<size_t>(out), 0);
   p.multiplier = run.node.attrs.get_ints("requant_multiplier");
+  p.bias_shift = run.node.attrs.get_int("bias_shift", 0);
+  const int64_t shift = run.node.attrs.get_int("requant_shift");
+  if (p.bias_shift < 0 || p.bias_shift > 30 || shift < 0 || shift + p.bias_shift > 126)
+    throw Error("requant_shift " + std::to_string(shift) + " and bias_shift " +
+                std::to_string(p.bias_shift) + " must be >= 0, bias_shift <= 30 and their sum "
+                "<= 126");
   if (static_cast<int64_t>(p.bias.size()) != out ||
       static_cast<int64_t>(p.multiplier.size()) != out)
     throw Error("bias and requant_multiplier need one entry per output channel (" +
                 std::to_string(out) + ")");
   return p;
+}
+
+// The weighted sum of channel o, in accumulator units, with the bias added on its finer grid.
+int64_t with_bias(int64_t sum, const SynapticParams& p, int64_t o) {
+  return sum * (int64_t{1} << p.bias_shift) + p.bias[static_cast<size_t>(o)];
 }
 
 void fixed_conv2d(NodeRun& run) {
@@ -171,7 +184,7 @@ void fixed_conv2d(NodeRun& run) {
             }
           }
       }
-      for (int64_t k = 0; k < plane; ++k) out[k] += p.bias[static_cast<size_t>(o)];
+      for (int64_t k = 0; k < plane; ++k) out[k] = with_bias(out[k], p, o);
     }
     requantize_channels(node, acc, co, plane, p.multiplier, bits, y, false);
     count_synaptic(run.stats, run.input_value(0), run.input(0).at(t), dense_macs);
@@ -200,12 +213,12 @@ void fixed_linear(NodeRun& run) {
     acc.assign(static_cast<size_t>(rows * out), 0);
     for (int64_t r = 0; r < rows; ++r) {
       int64_t* a = acc.data() + r * out;
-      for (int64_t o = 0; o < out; ++o) a[o] = p.bias[static_cast<size_t>(o)];
       for (int64_t k = 0; k < in; ++k) {
         const int64_t xk = x[static_cast<size_t>(r * in + k)];
         if (xk == 0) continue;  // event-driven: a silent input adds nothing
         for (int64_t o = 0; o < out; ++o) a[o] += xk * p.weight[static_cast<size_t>(o * in + k)];
       }
+      for (int64_t o = 0; o < out; ++o) a[o] = with_bias(a[o], p, o);
     }
     requantize_channels(run.node, acc, out, 1, p.multiplier, bits, y, true);
     count_synaptic(run.stats, run.input_value(0), run.input(0).at(t), dense_macs);

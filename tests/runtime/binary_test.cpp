@@ -266,6 +266,23 @@ TEST(Binary, EmitterRefusesAFixedPointAttributeOutsideTheIntegerKernelsRange) {
   }
 }
 
+TEST(Binary, EmitterRefusesABiasShiftTheRequantizationCannotHold) {
+  ir::Graph g = small_fixed_graph();
+  ASSERT_TRUE(g.nodes[1].attrs.has("requant_shift")) << g.nodes[1].name;
+  g.nodes[1].attrs.set("bias_shift", int64_t{31});
+  EXPECT_THROW(codegen::emit_binary(g, test_profile(), small_map()), ir::Error);
+  g.nodes[1].attrs.set("bias_shift", int64_t{30});
+  g.nodes[1].attrs.set("requant_shift", int64_t{100});
+  try {
+    codegen::emit_binary(g, test_profile(), small_map());
+    FAIL() << "requant_shift 100 + bias_shift 30 was accepted";
+  } catch (const ir::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("'requant_shift' + 'bias_shift' must be at most 126"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(Binary, LoadingAMissingFileNamesIt) {
   try {
     runtime::load_program("/nonexistent/model.ntb");

@@ -185,6 +185,58 @@ TEST(Quantize, RealValuesLieOnTheirGridWithinTheMembraneWidth) {
   EXPECT_GT(checked, 20);
 }
 
+// A bias is held to 2^-bias_shift of a weight step, not rounded to the weight grid: a spike-driven
+// linear whose biases are fractions of a weight step computes the rounded-weight float result to
+// within one step of its output grid, where rounding the bias to the weight grid would miss it
+// by several.
+TEST(Quantize, BiasCodesKeepFractionsOfAWeightStep) {
+  constexpr int64_t in = 64, out = 8;
+  ir::Graph g;
+  g.model = "bias";
+  g.timesteps = 1;
+  const ir::ValueId x = ir::add_input(g, "x", {in}, ir::Domain::spike, ir::Timing::fixed);
+  ir::Tensor w = ir::make_tensor({out, in}, 0.0, ir::DType::f64);
+  ir::Tensor b = ir::make_tensor({out}, 0.0, ir::DType::f64);
+  uint64_t state = 99;
+  auto uniform = [&state] {  // in [-1, 1)
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<double>(state >> 11) / 4503599627370496.0 - 1.0;
+  };
+  for (double& v : w.data) v = uniform();
+  const double step = 1.0 / 32767;  // a weight step of a channel whose largest |w| is about 1
+  for (double& v : b.data) v = (0.3 + 0.4 * uniform()) * step;
+  g.params["l.weight"] = w;
+  g.params["l.bias"] = b;
+  ir::Node linear;
+  linear.op = ir::Op::linear;
+  linear.name = "l";
+  linear.inputs = {x};
+  linear.params = {{"weight", "l.weight"}, {"bias", "l.bias"}};
+  g.outputs = {ir::add_op(g, linear, "y")};
+  std::vector<ir::Inputs> inputs;
+  for (int k = 0; k < 8; ++k) {
+    ir::Tensor spikes = ir::make_tensor({in}, 0.0, ir::DType::f64);
+    for (double& v : spikes.data) v = uniform() > 0.4 ? 1.0 : 0.0;
+    inputs.push_back({{"x", spikes}});
+  }
+  passes::QuantizeOptions options;
+  options.weight_bits = 16;
+  const ir::Graph fixed = passes::quantize(g, options, inputs);
+  ASSERT_GT(fixed.nodes.back().attrs.get_int("bias_shift"), 8);
+  const double grid = fixed.nodes.back().attrs.get_float("out_scale");
+  ASSERT_LT(grid, 0.5 * step) << "the output grid must resolve a bias error of half a step";
+  const ir::Graph rounded = passes::round_weights(g, 16);
+  ir::RunOptions f64;
+  f64.precision = ir::Precision::f64;
+  double worst = 0;
+  for (const ir::Inputs& obs : inputs) {
+    const std::vector<double> want = ir::run(rounded, obs, f64).values.at("y").steps[0];
+    const std::vector<double> got = ir::run(fixed, obs, f64).values.at("y").steps[0];
+    for (size_t i = 0; i < want.size(); ++i) worst = std::max(worst, std::abs(got[i] - want[i]));
+  }
+  EXPECT_LE(worst, grid) << "grid " << grid << ", weight step " << step;
+}
+
 TEST(Quantize, FixedRunIsBitIdenticalAcrossRunsAndEigenThreadSettings) {
   const ir::Graph& g = tiny_fixed(8);
   ir::RunOptions options;
