@@ -340,6 +340,42 @@ TEST(QuantizationReport, BaselinesAreTheRoundedWeightRunAndTheFloat32RunOfTheSam
   EXPECT_EQ(plain.min_teacher_forced, r.min_teacher_forced);
 }
 
+// Why the end-to-end figures are reported, not bounded (docs/ir.md): the float graph with its
+// weights scaled by (1 + eps u), u uniform in [-1, 1], for growing eps. The first perturbation
+// that flips a spike anywhere (teacher forced: a handful) changes hundreds of times as many
+// neuron outputs free running, and moves the actions by more than 1e-2.
+TEST(QuantizationReport, AFewFlippedSpikesDecorrelateTheFreeRunningRest) {
+  const auto flips = [](const passes::QuantizationReport& r, bool forced) {
+    double n = 0;
+    for (const passes::LayerAgreement& l : r.layers)
+      n += (1 - (forced ? l.teacher_forced : l.free_running)) * static_cast<double>(l.elements);
+    return std::llround(n);
+  };
+  uint64_t state = 5;
+  for (double eps : {1e-7, 3e-7, 1e-6, 3e-6, 1e-5, 3e-5}) {
+    ir::Graph g = tiny_inference_graph();
+    for (ir::Node& n : g.nodes)
+      if (n.op == ir::Op::conv2d || n.op == ir::Op::linear)
+        for (double& w : g.params.at(n.params.at("weight")).data) {
+          state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+          w *= 1 + eps * (static_cast<double>(state >> 11) / 4503599627370496.0 * 2 - 1);
+        }
+    const passes::QuantizationReport r =
+        passes::report_quantization(tiny_inference_graph(), g, evaluation());
+    const int64_t forced = flips(r, true), free = flips(r, false);
+    std::cout << "eps " << eps << ": " << forced << " spikes flipped teacher forced, " << free
+              << " free running, action MAE " << r.action_mae << "\n";
+    if (forced == 0) {
+      EXPECT_EQ(free, 0) << "without a flip upstream no output can differ";
+      continue;
+    }
+    EXPECT_GE(free, 100 * forced);
+    EXPECT_GT(r.action_mae, 1e-2);
+    return;
+  }
+  FAIL() << "no perturbation up to 3e-5 flipped a spike";
+}
+
 TEST(Quantize, EightBitWeightsAreReportedAndAgreeLessThanSixteen) {
   const passes::QuantizationReport r8 =
       passes::report_quantization(tiny_inference_graph(), tiny_fixed(8), evaluation());
