@@ -181,7 +181,10 @@ Board make_board(int32_t chips, int32_t mesh_width, int32_t mesh_height) {
 }
 
 std::vector<int32_t> assign_chips(int32_t slices, const std::vector<TrafficEdge>& edges,
-                                  int32_t chips, int32_t tiles_per_chip, uint64_t seed) {
+                                  int32_t chips, int32_t tiles_per_chip, uint64_t seed,
+                                  int32_t trials) {
+  if (trials < 1)
+    throw ir::Error("chip assignment: " + std::to_string(trials) + " METIS trials; give at least 1");
   if (chips < 1 || tiles_per_chip < 1 || slices < 0)
     throw ir::Error("chip assignment: " + std::to_string(slices) + " slices on " +
                     std::to_string(chips) + " chips of " + std::to_string(tiles_per_chip) +
@@ -215,8 +218,17 @@ std::vector<int32_t> assign_chips(int32_t slices, const std::vector<TrafficEdge>
           static_cast<int32_t>(int64_t{s} * parts / slices);
     return chip_of;
   }
-  chip_of = metis_parts(slices, graph, parts, tiles_per_chip, seed);
-  repair_capacity(graph, chips, tiles_per_chip, chip_of);
+  double fewest = 0;
+  for (int32_t t = 0; t < trials; ++t) {
+    std::vector<int32_t> trial =
+        metis_parts(slices, graph, parts, tiles_per_chip, seed + static_cast<uint64_t>(t));
+    repair_capacity(graph, chips, tiles_per_chip, trial);
+    const double flits = interchip_traffic(edges, trial);
+    if (t == 0 || flits < fewest) {
+      fewest = flits;
+      chip_of = std::move(trial);
+    }
+  }
   order_chips_on_board(graph, chips, chip_of);
   return chip_of;
 }

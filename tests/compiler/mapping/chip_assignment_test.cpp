@@ -86,6 +86,26 @@ TEST(AssignChips, AnEdgeToAMissingSliceIsAnError) {
   EXPECT_THROW(mapping::assign_chips(4, {{0, 4, 0, 0, 1.0}}, 2, 2, 1), ir::Error);
 }
 
+// The kept assignment is the best of its trials: never more inter-chip flits than the first
+// trial alone, and on full boards (where the capacity repair reshapes METIS's cut) often fewer.
+TEST(AssignChips, MoreMetisTrialsNeverCutMoreFlitsAndOftenFewer) {
+  int fewer = 0, cases = 0;
+  for (uint64_t seed = 1; seed <= 6; ++seed)
+    for (const int32_t chips : {3, 5, 9}) {
+      const int32_t tiles = 16, slices = chips * tiles;
+      const std::vector<TrafficEdge> edges = random_graph(slices, 6 * slices, seed);
+      const double one = mapping::interchip_traffic(
+          edges, mapping::assign_chips(slices, edges, chips, tiles, seed, 1));
+      const double four = mapping::interchip_traffic(
+          edges, mapping::assign_chips(slices, edges, chips, tiles, seed, 4));
+      EXPECT_LE(four, one) << chips << " chips, seed " << seed;
+      fewer += four < one;
+      ++cases;
+    }
+  EXPECT_GT(fewer, cases / 3) << "four trials should beat one on a good share of full boards";
+  EXPECT_THROW(mapping::assign_chips(32, random_graph(32, 100, 1), 2, 16, 1, 0), ir::Error);
+}
+
 TEST(AssignChips, NoChipHoldsMoreSlicesThanTilesEvenWhenFull) {
   for (uint64_t seed = 1; seed <= 8; ++seed)
     for (const int32_t chips : {2, 3, 5, 9, 12}) {
