@@ -50,8 +50,8 @@ struct Synapses {
   std::vector<int32_t> weight_t;    // [taps][out]
   int64_t max_weight = 0;           // max |weight code|
   std::vector<int64_t> bias, multiplier;
-  int64_t shift = 0, bits = 24;
-  int64_t bias_shift = 0;           // fraction bits of the bias codes below the accumulator unit
+  ir::kernels::AccumulatorShifts shifts;
+  int64_t bits = 24;
   double in_scale = 1, out_scale = 1;
 };
 
@@ -67,13 +67,8 @@ Synapses synapses_of(const ir::Graph& g, const ir::Node& n, int64_t out, int64_t
   s.in_scale = n.attrs.get_float("input_scale");
   if (!(s.in_scale > 0)) throw ir::Error("node '" + n.name + "' has a non-positive input_scale");
   s.out_scale = n.attrs.get_float("out_scale");
-  s.shift = n.attrs.get_int("requant_shift");
+  s.shifts = ir::kernels::accumulator_shifts(n);
   s.multiplier = n.attrs.get_ints("requant_multiplier");
-  s.bias_shift = n.attrs.get_int("bias_shift", 0);
-  if (s.bias_shift < 0 || s.bias_shift > 30 || s.shift < 0 || s.shift + s.bias_shift > 126)
-    throw ir::Error("node '" + n.name + "' has requant_shift " + std::to_string(s.shift) +
-                    " and bias_shift " + std::to_string(s.bias_shift) + "; they must be >= 0, "
-                    "bias_shift <= 30 and their sum <= 126");
   auto bias = n.params.find("bias");
   s.bias = bias != n.params.end() ? integer_codes(g.param(bias->second), "bias of '" + n.name + "'")
                                   : std::vector<int64_t>(static_cast<size_t>(out), 0);
@@ -358,12 +353,10 @@ ir::Trace run_synaptic_layer(const LayerView& view, const ir::Trace& input, ir::
         }
         for (int64_t p = pr.begin; p < pr.end; ++p)
           for (int64_t o = cb; o < cb + width; ++o) {
-            const int64_t a =
-                sc.acc[static_cast<size_t>((p - pr.begin) * width + (o - cb))] *
-                    (int64_t{1} << s.bias_shift) +
-                s.bias[static_cast<size_t>(o)];
-            const int64_t code = ir::kernels::requantize(a, s.multiplier[static_cast<size_t>(o)],
-                                                         s.shift + s.bias_shift, s.bits);
+            const int64_t code = ir::kernels::requantize_with_bias(
+                sc.acc[static_cast<size_t>((p - pr.begin) * width + (o - cb))],
+                s.bias[static_cast<size_t>(o)], s.multiplier[static_cast<size_t>(o)], s.shifts,
+                s.bits);
             y[static_cast<size_t>(conv ? o * plane + p : p * s.out + o)] =
                 static_cast<double>(code) * s.out_scale;
           }

@@ -87,14 +87,15 @@ nlohmann::json quantization_table(const passes::QuantizationReport& r, int weigh
   nlohmann::json baselines = nlohmann::json::array();
   if (!r.baselines.empty()) {
     Table runs({"run", "against", "min agreement", "action MAE", "max error", "spike-exact runs"});
-    auto exact = [](int64_t equal, int64_t of) { return fmt::format("{} of {}", equal, of); };
-    runs.add({"fixed point", "float64", percent(r.min_free_running, 4),
-              fmt::format("{:.3g}", r.action_mae), fmt::format("{:.3g}", r.action_max_error),
-              exact(r.spike_exact_observations, r.observations)});
+    const auto row = [&runs](const passes::EndToEnd& e) {
+      runs.add({e.name, e.reference, percent(e.min_agreement, 4),
+                fmt::format("{:.3g}", e.action_mae), fmt::format("{:.3g}", e.action_max_error),
+                fmt::format("{} of {}", e.spike_exact_observations, e.observations)});
+    };
+    row({"fixed point", "float64", r.min_free_running, r.action_mae, r.action_max_error,
+         r.spike_exact_observations, r.observations});
     for (const passes::EndToEnd& b : r.baselines) {
-      runs.add({b.name, b.reference, percent(b.min_agreement, 4), fmt::format("{:.3g}", b.action_mae),
-                fmt::format("{:.3g}", b.action_max_error),
-                exact(b.spike_exact_observations, b.observations)});
+      row(b);
       baselines.push_back({{"name", b.name}, {"reference", b.reference},
                            {"spike_agreement_min", b.min_agreement}, {"action_mae", b.action_mae},
                            {"action_max_err", b.action_max_error},

@@ -31,6 +31,21 @@ int64_t requantize(int64_t acc, int64_t multiplier, int64_t shift, int64_t bits)
   return static_cast<int64_t>(q > top ? top : (q < -top ? -top : q));
 }
 
+AccumulatorShifts accumulator_shifts(const Node& node) {
+  AccumulatorShifts s{node.attrs.get_int("requant_shift"), node.attrs.get_int("bias_shift", 0)};
+  if (s.bias < 0 || s.bias > 30 || s.requant < 0 || s.requant + s.bias > 126)
+    throw Error("node '" + node.name + "' has requant_shift " + std::to_string(s.requant) +
+                " and bias_shift " + std::to_string(s.bias) + "; they must be >= 0, bias_shift "
+                "<= 30 and their sum <= 126");
+  return s;
+}
+
+int64_t requantize_with_bias(int64_t sum, int64_t bias, int64_t multiplier,
+                             const AccumulatorShifts& shifts, int64_t bits) {
+  return requantize(sum * (int64_t{1} << shifts.bias) + bias, multiplier,
+                    shifts.requant + shifts.bias, bits);
+}
+
 void requant_factor(double ratio, int64_t& multiplier, int64_t& shift) {
   if (!(ratio > 0)) {
     multiplier = 0;
@@ -86,25 +101,9 @@ std::vector<int64_t> integer_param(const Tensor& t, const std::string& role) {
   return out;
 }
 
-// acc [co, positions] in 2^-bias_shift accumulator units -> dequantized output on the
-// out_scale grid.
-void requantize_channels(const Node& node, const std::vector<int64_t>& acc, int64_t channels,
-                         int64_t inner, const std::vector<int64_t>& multiplier, int64_t bits,
-                         double* y, bool channel_last) {
-  const int64_t shift = node.attrs.get_int("requant_shift") + node.attrs.get_int("bias_shift", 0);
-  const double out_scale = node.attrs.get_float("out_scale");
-  const auto n = static_cast<int64_t>(acc.size());
-  for (int64_t i = 0; i < n; ++i) {
-    const int64_t c = channel_last ? i % channels : i / inner;
-    y[i] = static_cast<double>(requantize(acc[static_cast<size_t>(i)],
-                                          multiplier[static_cast<size_t>(c)], shift, bits)) *
-           out_scale;
-  }
-}
-
 struct SynapticParams {
   std::vector<int64_t> weight, bias, multiplier;
-  int64_t bias_shift = 0;  // fraction bits of the bias codes below the accumulator unit
+  AccumulatorShifts shifts;
 };
 
 SynapticParams synaptic_params(NodeRun& run, int64_t out) {
@@ -113,12 +112,7 @@ SynapticParams synaptic_params(NodeRun& run, int64_t out) {
   const Tensor* bias = run.optional_param("bias");
   p.bias = bias ? integer_param(*bias, "bias") : std::vector<int64_t>(static_cast<size_t>(out), 0);
   p.multiplier = run.node.attrs.get_ints("requant_multiplier");
-  p.bias_shift = run.node.attrs.get_int("bias_shift", 0);
-  const int64_t shift = run.node.attrs.get_int("requant_shift");
-  if (p.bias_shift < 0 || p.bias_shift > 30 || shift < 0 || shift + p.bias_shift > 126)
-    throw Error("requant_shift " + std::to_string(shift) + " and bias_shift " +
-                std::to_string(p.bias_shift) + " must be >= 0, bias_shift <= 30 and their sum "
-                "<= 126");
+  p.shifts = accumulator_shifts(run.node);
   if (static_cast<int64_t>(p.bias.size()) != out ||
       static_cast<int64_t>(p.multiplier.size()) != out)
     throw Error("bias and requant_multiplier need one entry per output channel (" +
@@ -126,9 +120,19 @@ SynapticParams synaptic_params(NodeRun& run, int64_t out) {
   return p;
 }
 
-// The weighted sum of channel o, in accumulator units, with the bias added on its finer grid.
-int64_t with_bias(int64_t sum, const SynapticParams& p, int64_t o) {
-  return sum * (int64_t{1} << p.bias_shift) + p.bias[static_cast<size_t>(o)];
+// Weighted sums [co, positions] in accumulator units -> with the bias, dequantized output on
+// the out_scale grid.
+void requantize_channels(const Node& node, const std::vector<int64_t>& acc, int64_t channels,
+                         int64_t inner, const SynapticParams& p, int64_t bits, double* y,
+                         bool channel_last) {
+  const double out_scale = node.attrs.get_float("out_scale");
+  const auto n = static_cast<int64_t>(acc.size());
+  for (int64_t i = 0; i < n; ++i) {
+    const auto c = static_cast<size_t>(channel_last ? i % channels : i / inner);
+    y[i] = static_cast<double>(requantize_with_bias(acc[static_cast<size_t>(i)], p.bias[c],
+                                                    p.multiplier[c], p.shifts, bits)) *
+           out_scale;
+  }
 }
 
 void fixed_conv2d(NodeRun& run) {
@@ -184,9 +188,8 @@ void fixed_conv2d(NodeRun& run) {
             }
           }
       }
-      for (int64_t k = 0; k < plane; ++k) out[k] = with_bias(out[k], p, o);
     }
-    requantize_channels(node, acc, co, plane, p.multiplier, bits, y, false);
+    requantize_channels(node, acc, co, plane, p, bits, y, false);
     count_synaptic(run.stats, run.input_value(0), run.input(0).at(t), dense_macs);
   });
   run.stats.dense_macs = dense_macs;
@@ -218,9 +221,8 @@ void fixed_linear(NodeRun& run) {
         if (xk == 0) continue;  // event-driven: a silent input adds nothing
         for (int64_t o = 0; o < out; ++o) a[o] += xk * p.weight[static_cast<size_t>(o * in + k)];
       }
-      for (int64_t o = 0; o < out; ++o) a[o] = with_bias(a[o], p, o);
     }
-    requantize_channels(run.node, acc, out, 1, p.multiplier, bits, y, true);
+    requantize_channels(run.node, acc, out, 1, p, bits, y, true);
     count_synaptic(run.stats, run.input_value(0), run.input(0).at(t), dense_macs);
   });
   run.stats.dense_macs = dense_macs;

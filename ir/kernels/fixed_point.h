@@ -23,6 +23,20 @@ int64_t saturate(int64_t v, int64_t bits);
 // `bits`. shift is in [0, 126].
 int64_t requantize(int64_t acc, int64_t multiplier, int64_t shift, int64_t bits);
 
+// The shifts of a fixed-point conv2d/linear node's accumulator (docs/ir.md): its weighted sums
+// are in accumulator units, its bias codes carry `bias` fraction bits below them. Read from the
+// node's requant_shift and bias_shift (absent: 0); throws ir::Error naming the node unless
+// bias_shift is in [0, 30], requant_shift >= 0 and their sum <= 126 (requantize's range).
+struct AccumulatorShifts {
+  int64_t requant = 0, bias = 0;
+};
+AccumulatorShifts accumulator_shifts(const Node& node);
+
+// One output of a conv2d/linear node: the weighted sum moved onto the bias's grid, the bias
+// added, requantized by both shifts and saturated to `bits`.
+int64_t requantize_with_bias(int64_t sum, int64_t bias, int64_t multiplier,
+                             const AccumulatorShifts& shifts, int64_t bits);
+
 // An integer multiplier m (|m| < 2^31) and shift s with m / 2^s ≈ ratio (ratio >= 0): the
 // requantization factor of an accumulator in one scale to a value in another.
 void requant_factor(double ratio, int64_t& multiplier, int64_t& shift);
