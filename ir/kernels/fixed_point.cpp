@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "ir/kernels/fixed_synaptic.h"
 #include "ir/kernels/neurons.h"
 #include "ir/op_registry.h"
 
@@ -19,7 +21,7 @@ int64_t saturate(int64_t v, int64_t bits) {
   return std::clamp(v, -top, top);
 }
 
-int64_t requantize(int64_t acc, int64_t multiplier, int64_t shift, int64_t bits) {
+int64_t requantize_wide(int64_t acc, int64_t multiplier, int64_t shift, int64_t bits) {
   const Int128 p = static_cast<Int128>(acc) * multiplier;
   if (shift == 0) {
     const Int128 top = (Int128{1} << (bits - 1)) - 1;
@@ -43,12 +45,6 @@ AccumulatorShifts accumulator_shifts(const Node& node) {
   return s;
 }
 
-int64_t requantize_with_bias(int64_t sum, int64_t bias, int64_t multiplier,
-                             const AccumulatorShifts& shifts, int64_t bits) {
-  return requantize(sum * (int64_t{1} << shifts.bias) + bias, multiplier,
-                    shifts.requant + shifts.bias, bits);
-}
-
 void requant_factor(double ratio, int64_t& multiplier, int64_t& shift) {
   if (!(ratio > 0)) {
     multiplier = 0;
@@ -69,10 +65,17 @@ namespace {
 
 // The saturated code of x on the grid `scale` (clamped before the conversion, so a value far
 // outside the range saturates instead of overflowing).
-int64_t to_code(double x, double scale, int64_t bits) {
-  const double top = std::ldexp(1.0, static_cast<int>(bits - 1)) - 1.0;
-  return static_cast<int64_t>(std::clamp(std::nearbyint(x / scale), -top, top));
-}
+class CodeGrid {
+ public:
+  CodeGrid(double scale, int64_t bits)
+      : scale_(scale), top_(std::ldexp(1.0, static_cast<int>(bits - 1)) - 1.0) {}
+  int64_t operator()(double x) const {
+    return static_cast<int64_t>(std::clamp(std::nearbyint(x / scale_), -top_, top_));
+  }
+
+ private:
+  double scale_, top_;
+};
 
 int64_t bits_attr(const Node& node) {
   const int64_t bits = node.attrs.get_int("membrane_bits");
@@ -89,29 +92,40 @@ double input_scale(const Node& node) {
 
 // The integer codes of one array of a value on the grid `scale`, saturated to `bits`.
 void codes_of(const std::vector<double>& x, double scale, int64_t bits, std::vector<int64_t>& c) {
+  const CodeGrid grid(scale, bits);
   c.resize(x.size());
-  for (size_t i = 0; i < x.size(); ++i) c[i] = to_code(x[i], scale, bits);
+  for (size_t i = 0; i < x.size(); ++i) c[i] = grid(x[i]);
+}
+
+// Throws unless every element of t is an integer (the codes a quantized graph stores).
+void check_integers(const Tensor& t, const std::string& role) {
+  const double* d = t.data.data();
+  const size_t n = t.data.size();
+  bool all = true;
+  for (size_t i = 0; i < n; ++i) all &= static_cast<double>(static_cast<int64_t>(d[i])) == d[i];
+  if (all) return;
+  for (size_t i = 0; i < n; ++i)
+    if (static_cast<double>(static_cast<int64_t>(d[i])) != d[i])
+      throw Error("parameter '" + role + "' of a fixed-point node holds the non-integer " +
+                  std::to_string(d[i]) + "; quantize the graph to give it integer codes");
 }
 
 std::vector<int64_t> integer_param(const Tensor& t, const std::string& role) {
+  check_integers(t, role);
   std::vector<int64_t> out(t.data.size());
-  for (size_t i = 0; i < t.data.size(); ++i) {
-    out[i] = static_cast<int64_t>(t.data[i]);
-    if (static_cast<double>(out[i]) != t.data[i])
-      throw Error("parameter '" + role + "' of a fixed-point node holds the non-integer " +
-                  std::to_string(t.data[i]) + "; quantize the graph to give it integer codes");
-  }
+  for (size_t i = 0; i < t.data.size(); ++i) out[i] = static_cast<int64_t>(t.data[i]);
   return out;
 }
 
+// A conv2d/linear node's bias codes and requantization; its weights are checked to be integers.
 struct SynapticParams {
-  std::vector<int64_t> weight, bias, multiplier;
+  std::vector<int64_t> bias, multiplier;
   AccumulatorShifts shifts;
 };
 
 SynapticParams synaptic_params(NodeRun& run, int64_t out) {
   SynapticParams p;
-  p.weight = integer_param(run.param("weight"), "weight");
+  check_integers(run.param("weight"), "weight");
   const Tensor* bias = run.optional_param("bias");
   p.bias = bias ? integer_param(*bias, "bias") : std::vector<int64_t>(static_cast<size_t>(out), 0);
   p.multiplier = run.node.attrs.get_ints("requant_multiplier");
@@ -123,19 +137,20 @@ SynapticParams synaptic_params(NodeRun& run, int64_t out) {
   return p;
 }
 
-// Weighted sums [co, positions] in accumulator units -> with the bias, dequantized output on
-// the out_scale grid.
+// Weighted sums in accumulator units, [channels][positions] (or [positions][channels] when
+// channel_last) -> with the bias, dequantized output on the out_scale grid.
 void requantize_channels(const Node& node, const std::vector<int64_t>& acc, int64_t channels,
-                         int64_t inner, const SynapticParams& p, int64_t bits, double* y,
-                         bool channel_last) {
+                         const SynapticParams& p, int64_t bits, double* y, bool channel_last) {
   const double out_scale = node.attrs.get_float("out_scale");
-  const auto n = static_cast<int64_t>(acc.size());
-  for (int64_t i = 0; i < n; ++i) {
-    const auto c = static_cast<size_t>(channel_last ? i % channels : i / inner);
-    y[i] = static_cast<double>(requantize_with_bias(acc[static_cast<size_t>(i)], p.bias[c],
-                                                    p.multiplier[c], p.shifts, bits)) *
-           out_scale;
-  }
+  const int64_t positions = channels == 0 ? 0 : static_cast<int64_t>(acc.size()) / channels;
+  for (int64_t a = 0; a < (channel_last ? positions : channels); ++a)
+    for (int64_t b = 0; b < (channel_last ? channels : positions); ++b) {
+      const auto c = static_cast<size_t>(channel_last ? b : a);
+      const auto i = static_cast<size_t>(channel_last ? a * channels + b : a * positions + b);
+      y[i] = static_cast<double>(requantize_with_bias(acc[i], p.bias[c], p.multiplier[c],
+                                                      p.shifts, bits)) *
+             out_scale;
+    }
 }
 
 void fixed_conv2d(NodeRun& run) {
@@ -164,35 +179,15 @@ void fixed_conv2d(NodeRun& run) {
       throw Error("pad_value needs one entry per input channel (" + std::to_string(ci) + ")");
     codes_of(pv, s_in, bits, pad_code);
   }
-  const int64_t co_per_group = co / groups, plane = ho * wo;
+  const int64_t plane = ho * wo;
   const double dense_macs = static_cast<double>(co * plane * cig * kh * kw);
-  std::vector<int64_t> x, acc;
+  const FixedConvWeights weights({ci, h, w, co, kh, kw, stride, pad, groups},
+                                 integer_param(wt, "weight"));
+  std::vector<int64_t> x, acc(static_cast<size_t>(co * plane));
   for_each_step<double>(run, {co, ho, wo}, [&](int64_t t, double* y) {
     codes_of(run.input(0).at(t), s_in, bits, x);
-    acc.assign(static_cast<size_t>(co * plane), 0);
-    for (int64_t o = 0; o < co; ++o) {
-      const int64_t g = o / co_per_group;
-      int64_t* out = acc.data() + o * plane;
-      for (int64_t c = 0; c < cig; ++c) {
-        const int64_t in_c = g * cig + c;
-        const int64_t* image = x.data() + in_c * h * w;
-        for (int64_t i = 0; i < kh; ++i)
-          for (int64_t j = 0; j < kw; ++j) {
-            const int64_t tap = p.weight[static_cast<size_t>(((o * cig + c) * kh + i) * kw + j)];
-            if (tap == 0) continue;
-            for (int64_t r = 0; r < ho; ++r) {
-              const int64_t hi = r * stride - pad + i;
-              for (int64_t q = 0; q < wo; ++q) {
-                const int64_t wi = q * stride - pad + j;
-                const bool inside = hi >= 0 && hi < h && wi >= 0 && wi < w;
-                out[r * wo + q] +=
-                    tap * (inside ? image[hi * w + wi] : pad_code[static_cast<size_t>(in_c)]);
-              }
-            }
-          }
-      }
-    }
-    requantize_channels(node, acc, co, plane, p, bits, y, false);
+    weights.sums(x.data(), pad_code.data(), acc.data());
+    requantize_channels(node, acc, co, p, bits, y, false);
     count_synaptic(run.stats, run.input_value(0), run.input(0).at(t), dense_macs);
   });
   run.stats.dense_macs = dense_macs;
@@ -213,19 +208,12 @@ void fixed_linear(NodeRun& run) {
   Shape out_shape = xs;
   out_shape.back() = out;
   const double dense_macs = static_cast<double>(rows * in * out);
-  std::vector<int64_t> x, acc;
+  const FixedLinearWeights weights(in, out, wt.data.data());
+  std::vector<int64_t> x, acc(static_cast<size_t>(rows * out));
   for_each_step<double>(run, out_shape, [&](int64_t t, double* y) {
     codes_of(run.input(0).at(t), s_in, bits, x);
-    acc.assign(static_cast<size_t>(rows * out), 0);
-    for (int64_t r = 0; r < rows; ++r) {
-      int64_t* a = acc.data() + r * out;
-      for (int64_t k = 0; k < in; ++k) {
-        const int64_t xk = x[static_cast<size_t>(r * in + k)];
-        if (xk == 0) continue;  // event-driven: a silent input adds nothing
-        for (int64_t o = 0; o < out; ++o) a[o] += xk * p.weight[static_cast<size_t>(o * in + k)];
-      }
-    }
-    requantize_channels(run.node, acc, out, 1, p, bits, y, true);
+    weights.sums(x.data(), rows, acc.data());
+    requantize_channels(run.node, acc, out, p, bits, y, true);
     count_synaptic(run.stats, run.input_value(0), run.input(0).at(t), dense_macs);
   });
   run.stats.dense_macs = dense_macs;
@@ -233,12 +221,21 @@ void fixed_linear(NodeRun& run) {
 
 // The leak (v - v_reset) / tau in membrane codes: an arithmetic shift (floor) when tau is a
 // power of two 2^k, else round_half_even of the quotient in double.
-int64_t leak(int64_t d, double tau) {
-  int exponent = 0;
-  const double f = std::frexp(tau, &exponent);
-  if (f == 0.5 && exponent >= 1) return d >> (exponent - 1);
-  return round_half_even(static_cast<double>(d) / tau);
-}
+class Leak {
+ public:
+  explicit Leak(double tau) : tau_(tau) {
+    int exponent = 0;
+    const double f = std::frexp(tau, &exponent);
+    shift_ = f == 0.5 && exponent >= 1 ? exponent - 1 : -1;
+  }
+  int64_t operator()(int64_t d) const {
+    return shift_ >= 0 ? d >> shift_ : round_half_even(static_cast<double>(d) / tau_);
+  }
+
+ private:
+  double tau_;
+  int shift_;
+};
 
 void fixed_lif(NodeRun& run) {
   run.expect_inputs(1, 1);
@@ -251,6 +248,7 @@ void fixed_lif(NodeRun& run) {
   const bool hard = a.has("reset_code");
   const int64_t reset = hard ? a.get_int("reset_code") : 0;
   const bool decay_input = a.get_bool("decay_input", true);
+  const Leak leak(tau);
   const Shape& xs = run.input(0).shape;
   const int64_t n = numel(xs);
   std::vector<int64_t> v(static_cast<size_t>(n), reset), x;
@@ -259,7 +257,7 @@ void fixed_lif(NodeRun& run) {
     codes_of(run.input(0).at(t), s_in, bits, x);
     for (size_t i = 0; i < static_cast<size_t>(n); ++i) {
       int64_t u = v[i];
-      u = decay_input ? u + leak(x[i] - (u - reset), tau) : u - leak(u - reset, tau) + x[i];
+      u = decay_input ? u + leak(x[i] - (u - reset)) : u - leak(u - reset) + x[i];
       u = saturate(u, bits);
       const bool fire = u >= threshold;
       y[i] = fire ? 1.0 : 0.0;
@@ -319,9 +317,9 @@ void run_fixed_point(NodeRun& run) {
   if (!run.node.attrs.has("out_scale")) return;
   const double scale = run.node.attrs.get_float("out_scale");
   if (!(scale > 0)) throw Error("out_scale " + std::to_string(scale) + " must be positive");
-  const int64_t bits = bits_attr(run.node);
+  const CodeGrid grid(scale, bits_attr(run.node));
   for (std::vector<double>& step : run.output.steps)
-    for (double& y : step) y = static_cast<double>(to_code(y, scale, bits)) * scale;
+    for (double& y : step) y = static_cast<double>(grid(y)) * scale;
 }
 
 }  // namespace ir::kernels
