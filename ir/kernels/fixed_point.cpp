@@ -90,20 +90,31 @@ double input_scale(const Node& node) {
   return s;
 }
 
+// IEEE division and rounding give the same codes on every x86-64; AVX2 only vectorises them.
+__attribute__((target_clones("avx2", "default"))) void codes_into(const double* x, size_t n,
+                                                                   CodeGrid grid, int64_t* c) {
+  for (size_t i = 0; i < n; ++i) c[i] = grid(x[i]);
+}
+
 // The integer codes of one array of a value on the grid `scale`, saturated to `bits`.
 void codes_of(const std::vector<double>& x, double scale, int64_t bits, std::vector<int64_t>& c) {
-  const CodeGrid grid(scale, bits);
   c.resize(x.size());
-  for (size_t i = 0; i < x.size(); ++i) c[i] = grid(x[i]);
+  codes_into(x.data(), x.size(), CodeGrid(scale, bits), c.data());
+}
+
+// Whether every d[i] is an integer in [-2^63, 2^63), the numbers an int64 holds exactly.
+__attribute__((target_clones("avx2", "default"))) bool all_int64(const double* d, size_t n) {
+  int bad = 0;
+  for (size_t i = 0; i < n; ++i)
+    bad |= !(std::trunc(d[i]) == d[i] && d[i] >= -0x1p63 && d[i] < 0x1p63);
+  return bad == 0;
 }
 
 // Throws unless every element of t is an integer (the codes a quantized graph stores).
 void check_integers(const Tensor& t, const std::string& role) {
   const double* d = t.data.data();
   const size_t n = t.data.size();
-  bool all = true;
-  for (size_t i = 0; i < n; ++i) all &= static_cast<double>(static_cast<int64_t>(d[i])) == d[i];
-  if (all) return;
+  if (all_int64(d, n)) return;
   for (size_t i = 0; i < n; ++i)
     if (static_cast<double>(static_cast<int64_t>(d[i])) != d[i])
       throw Error("parameter '" + role + "' of a fixed-point node holds the non-integer " +

@@ -305,15 +305,26 @@ void transpose_weights(const double* w, int64_t in, int64_t out, std::vector<T>&
                  });
 }
 
+__attribute__((target_clones("avx2", "default"))) bool all_int32(const double* d, int64_t n) {
+  int bad = 0;
+  for (int64_t i = 0; i < n; ++i) bad |= !(std::fabs(d[i]) <= 2147483647.0);
+  return bad == 0;
+}
+
+__attribute__((target_clones("avx2", "default"))) uint64_t max_magnitude32(const int32_t* v,
+                                                                           int64_t n) {
+  int32_t m = 0;  // |v| <= 2^31 - 1: all_int32 held
+  for (int64_t i = 0; i < n; ++i) m = std::max(m, v[i] < 0 ? -v[i] : v[i]);
+  return static_cast<uint64_t>(m);
+}
+
 }  // namespace
 
 FixedLinearWeights::FixedLinearWeights(int64_t in, int64_t out, const double* weight)
     : in_(in), out_(out) {
-  double max_abs = 0;  // integers in double compare exactly
-  for (int64_t i = 0; i < in * out; ++i) max_abs = std::max(max_abs, std::fabs(weight[i]));
-  if (max_abs <= static_cast<double>(std::numeric_limits<int32_t>::max())) {
-    max_weight_ = static_cast<uint64_t>(max_abs);
+  if (all_int32(weight, in * out)) {
     transpose_weights<int32_t>(weight, in, out, transposed32_);
+    max_weight_ = max_magnitude32(transposed32_.data(), in * out);
   } else {
     transpose_weights<int64_t>(weight, in, out, transposed64_);
     max_weight_ = max_magnitude(transposed64_.data(), in * out);

@@ -36,8 +36,7 @@ using TaskFunction = void (*)(const void* context, int64_t index, int worker);
 // Runs run(context, i, worker) for every i in [0, count) on the calling thread and at most
 // workers - 1 pool threads; `worker` in [0, workers) names the thread (for per-thread scratch
 // buffers). A call from inside a task, or while another thread's tasks occupy the pool, runs its
-// tasks on the calling thread. Rethrows the exception of the lowest-numbered task that threw,
-// after every task has run.
+// tasks on the calling thread. Rethrows the exception of the lowest-numbered task that threw.
 void run_on_pool(int64_t count, int workers, TaskFunction run, const void* context);
 
 // Runs task(i, worker) for every i in [0, count) as run_on_pool does; inline on the caller when
