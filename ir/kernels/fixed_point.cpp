@@ -296,13 +296,20 @@ void fixed_multispike(NodeRun& run) {
   const Shape& xs = run.input(0).shape;
   const int64_t n = numel(xs);
   int64_t counts = 0, nonzero = 0;
+  std::vector<double> output(static_cast<size_t>(std::max<int64_t>(D, 0) + 1));  // n / norm
+  for (size_t k = 0; k < output.size(); ++k) output[k] = static_cast<double>(k) / norm;
+  // Ascending level codes (as quantize makes them) let the levels be counted without branches.
+  const bool ascending = std::is_sorted(levels.begin(), levels.end());
   std::vector<int64_t> x;
   for_each_step<double>(run, xs, [&](int64_t t, double* y) {
     codes_of(run.input(0).at(t), s_in, bits, x);
     for (size_t i = 0; i < static_cast<size_t>(n); ++i) {
       int64_t level = 0;  // n = #{k : code >= level_codes[k]}
-      while (level < D && x[i] >= levels[static_cast<size_t>(level)]) ++level;
-      y[i] = static_cast<double>(level) / norm;
+      if (ascending)
+        for (int64_t k = 0; k < D; ++k) level += x[i] >= levels[static_cast<size_t>(k)];
+      else
+        while (level < D && x[i] >= levels[static_cast<size_t>(level)]) ++level;
+      y[i] = output[static_cast<size_t>(level)];
       counts += level;
       if (level > 0) ++nonzero;
     }
