@@ -63,6 +63,17 @@ void requant_factor(double ratio, int64_t& multiplier, int64_t& shift) {
 
 namespace {
 
+constexpr double kTwo52 = 0x1p52;  // every double from 2^52 up is an integer
+
+// nearbyint(v) in the default rounding mode (half to even), without a library call so loops of it
+// vectorise: below 2^52, adding and subtracting 2^52 rounds |v| to the nearest integer, ties to
+// even (the addition's own rounding; no multiply, so no contraction can change it).
+inline double nearest_even(double v) {
+  const double a = std::fabs(v);
+  const double r = std::copysign((a + kTwo52) - kTwo52, v);
+  return a < kTwo52 ? r : v;
+}
+
 // The saturated code of x on the grid `scale` (clamped before the conversion, so a value far
 // outside the range saturates instead of overflowing).
 class CodeGrid {
@@ -70,7 +81,7 @@ class CodeGrid {
   CodeGrid(double scale, int64_t bits)
       : scale_(scale), top_(std::ldexp(1.0, static_cast<int>(bits - 1)) - 1.0) {}
   int64_t operator()(double x) const {
-    return static_cast<int64_t>(std::clamp(std::nearbyint(x / scale_), -top_, top_));
+    return static_cast<int64_t>(std::clamp(nearest_even(x / scale_), -top_, top_));
   }
 
  private:
@@ -105,8 +116,11 @@ void codes_of(const std::vector<double>& x, double scale, int64_t bits, std::vec
 // Whether every d[i] is an integer in [-2^63, 2^63), the numbers an int64 holds exactly.
 __attribute__((target_clones("avx2", "default"))) bool all_int64(const double* d, size_t n) {
   int bad = 0;
-  for (size_t i = 0; i < n; ++i)
-    bad |= !(std::trunc(d[i]) == d[i] && d[i] >= -0x1p63 && d[i] < 0x1p63);
+  for (size_t i = 0; i < n; ++i) {
+    const double a = std::fabs(d[i]);
+    const bool integer = !(a < kTwo52) || (a + kTwo52) - kTwo52 == a;
+    bad |= !(integer && d[i] >= -0x1p63 && d[i] < 0x1p63);
+  }
   return bad == 0;
 }
 
