@@ -8,6 +8,7 @@
 
 #include "ir/kernels/fixed_synaptic.h"
 #include "ir/kernels/neurons.h"
+#include "ir/kernels/simd_clones.h"
 #include "ir/op_registry.h"
 
 namespace ir::kernels {
@@ -102,8 +103,7 @@ double input_scale(const Node& node) {
 }
 
 // IEEE division and rounding give the same codes on every x86-64; AVX2 only vectorises them.
-__attribute__((target_clones("avx2", "default"))) void codes_into(const double* x, size_t n,
-                                                                   CodeGrid grid, int64_t* c) {
+NEUROTILE_SIMD_CLONES void codes_into(const double* x, size_t n, CodeGrid grid, int64_t* c) {
   for (size_t i = 0; i < n; ++i) c[i] = grid(x[i]);
 }
 
@@ -114,7 +114,7 @@ void codes_of(const std::vector<double>& x, double scale, int64_t bits, std::vec
 }
 
 // Whether every d[i] is an integer in [-2^63, 2^63), the numbers an int64 holds exactly.
-__attribute__((target_clones("avx2", "default"))) bool all_int64(const double* d, size_t n) {
+NEUROTILE_SIMD_CLONES bool all_int64(const double* d, size_t n) {
   int bad = 0;
   for (size_t i = 0; i < n; ++i) {
     const double a = std::fabs(d[i]);

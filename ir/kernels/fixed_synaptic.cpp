@@ -7,6 +7,7 @@
 #include <type_traits>
 
 #include "ir/kernels/parallel.h"
+#include "ir/kernels/simd_clones.h"
 
 namespace ir::kernels {
 namespace {
@@ -104,7 +105,7 @@ template <class T>
 }
 
 // Integer SIMD pays off with AVX2 (8 int32 lanes, vpmulld); the default clone runs anywhere.
-__attribute__((target_clones("avx2", "default"))) void conv_row_by_events32(
+NEUROTILE_SIMD_CLONES void conv_row_by_events32(
     const FixedConvGeometry& g, const PixelEvents<int32_t>& ev, const int32_t* weights,
     int64_t grp, int64_t r, int32_t* a, int64_t* acc) {
   conv_row_by_events<int32_t>(g, ev, weights, grp, r, a, acc);
@@ -161,7 +162,7 @@ template <class T>
   std::copy(a, a + plane, acc + o * plane);
 }
 
-__attribute__((target_clones("avx2", "default"))) void conv_channel_by_planes32(
+NEUROTILE_SIMD_CLONES void conv_channel_by_planes32(
     const FixedConvGeometry& g, const int64_t* weight, const int32_t* xp, int64_t o, int32_t* a,
     int64_t* acc) {
   conv_channel_by_planes<int32_t>(g, weight, xp, o, a, acc);
@@ -188,7 +189,7 @@ template <class T>
   }
 }
 
-__attribute__((target_clones("avx2", "default"))) void linear_block32(
+NEUROTILE_SIMD_CLONES void linear_block32(
     const int64_t* x, int64_t in, int64_t out, const int32_t* wt, int64_t r0, int64_t r1,
     int64_t o0, int64_t width, int32_t* a, int64_t* acc) {
   linear_block<int32_t>(x, in, out, wt, r0, r1, o0, width, a, acc);
@@ -305,14 +306,13 @@ void transpose_weights(const double* w, int64_t in, int64_t out, std::vector<T>&
                  });
 }
 
-__attribute__((target_clones("avx2", "default"))) bool all_int32(const double* d, int64_t n) {
+NEUROTILE_SIMD_CLONES bool all_int32(const double* d, int64_t n) {
   int bad = 0;
   for (int64_t i = 0; i < n; ++i) bad |= !(std::fabs(d[i]) <= 2147483647.0);
   return bad == 0;
 }
 
-__attribute__((target_clones("avx2", "default"))) uint64_t max_magnitude32(const int32_t* v,
-                                                                           int64_t n) {
+NEUROTILE_SIMD_CLONES uint64_t max_magnitude32(const int32_t* v, int64_t n) {
   int32_t m = 0;  // |v| <= 2^31 - 1: all_int32 held
   for (int64_t i = 0; i < n; ++i) m = std::max(m, v[i] < 0 ? -v[i] : v[i]);
   return static_cast<uint64_t>(m);
