@@ -102,7 +102,7 @@ double input_scale(const Node& node) {
   return s;
 }
 
-// IEEE division and rounding give the same codes on every x86-64; AVX2 only vectorises them.
+// IEEE division and rounding give the same codes on every x86-64, whichever clone runs.
 NEUROTILE_SIMD_CLONES void codes_into(const double* x, size_t n, CodeGrid grid, int64_t* c) {
   for (size_t i = 0; i < n; ++i) c[i] = grid(x[i]);
 }
@@ -116,10 +116,10 @@ void codes_of(const std::vector<double>& x, double scale, int64_t bits, std::vec
 // Whether every d[i] is an integer in [-2^63, 2^63), the numbers an int64 holds exactly.
 NEUROTILE_SIMD_CLONES bool all_int64(const double* d, size_t n) {
   int bad = 0;
-  for (size_t i = 0; i < n; ++i) {
+  for (size_t i = 0; i < n; ++i) {  // bitwise, not short-circuit, operators: no branches
     const double a = std::fabs(d[i]);
-    const bool integer = !(a < kTwo52) || (a + kTwo52) - kTwo52 == a;
-    bad |= !(integer && d[i] >= -0x1p63 && d[i] < 0x1p63);
+    const bool integer = (a >= kTwo52) | ((a + kTwo52) - kTwo52 == a);
+    bad |= static_cast<int>(!(integer & (d[i] >= -0x1p63) & (d[i] < 0x1p63)));
   }
   return bad == 0;
 }

@@ -283,51 +283,77 @@ void FixedConvWeights::sums(const int64_t* x, const int64_t* pad_code, int64_t* 
 namespace {
 
 // wt[k * out + o] = w[o * in + k] for o in [o0, o1), in tiles that keep both sides in cache.
+// Returns max |w| over those columns, or -1 when T = int32 and some |w| exceeds 2^31 - 1 (the
+// caller then transposes into int64).
 template <class T>
-void transpose_columns(const double* w, int64_t in, int64_t out, int64_t o0, int64_t o1, T* wt) {
+[[gnu::always_inline]] inline int64_t transpose_columns(const double* w, int64_t in, int64_t out,
+                                                        int64_t o0, int64_t o1, T* wt) {
   constexpr int64_t kTile = 64;
+  constexpr double kTop = static_cast<double>(std::numeric_limits<int32_t>::max());
+  int64_t max_abs = 0;
+  int beyond = 0;
   for (int64_t k0 = 0; k0 < in; k0 += kTile) {
     const int64_t k1 = std::min(in, k0 + kTile);
     for (int64_t o = o0; o < o1; ++o)
-      for (int64_t k = k0; k < k1; ++k) wt[k * out + o] = static_cast<T>(w[o * in + k]);
+      for (int64_t k = k0; k < k1; ++k) {
+        const double v = w[o * in + k];
+        if constexpr (std::is_same_v<T, int32_t>) {
+          const bool fits = std::fabs(v) <= kTop;
+          beyond |= static_cast<int>(!fits);
+          const int32_t code = static_cast<int32_t>(fits ? v : 0.0);
+          wt[k * out + o] = code;
+          max_abs = std::max<int64_t>(max_abs, code < 0 ? -int64_t{code} : code);
+        } else {
+          wt[k * out + o] = static_cast<int64_t>(v);
+        }
+      }
   }
+  if constexpr (std::is_same_v<T, int32_t>) return beyond ? -1 : max_abs;
+  return 0;  // the int64 caller measures its own maximum
 }
 
+NEUROTILE_SIMD_CLONES int64_t transpose_columns32(const double* w, int64_t in, int64_t out,
+                                                  int64_t o0, int64_t o1, int32_t* wt) {
+  return transpose_columns<int32_t>(w, in, out, o0, o1, wt);
+}
+
+// The transposed weights as T; false when T = int32 and a weight does not fit it.
 template <class T>
-void transpose_weights(const double* w, int64_t in, int64_t out, std::vector<T>& wt) {
+bool transpose_weights(const double* w, int64_t in, int64_t out, std::vector<T>& wt,
+                       uint64_t& max_weight) {
   constexpr int64_t kColumns = 64;
   wt.resize(static_cast<size_t>(in * out));
+  const int64_t tasks = (out + kColumns - 1) / kColumns;
+  std::vector<int64_t> max_abs(static_cast<size_t>(tasks), 0);
   const double macs = static_cast<double>(in) * static_cast<double>(out);
   // Task = a block of output columns: each writes its own columns of every row of wt.
-  parallel_tasks((out + kColumns - 1) / kColumns, macs, parallel_workers(),
-                 [&](int64_t task, int) {
-                   const int64_t o0 = task * kColumns;
-                   transpose_columns<T>(w, in, out, o0, std::min(out, o0 + kColumns), wt.data());
-                 });
-}
-
-NEUROTILE_SIMD_CLONES bool all_int32(const double* d, int64_t n) {
-  int bad = 0;
-  for (int64_t i = 0; i < n; ++i) bad |= !(std::fabs(d[i]) <= 2147483647.0);
-  return bad == 0;
-}
-
-NEUROTILE_SIMD_CLONES uint64_t max_magnitude32(const int32_t* v, int64_t n) {
-  int32_t m = 0;  // |v| <= 2^31 - 1: all_int32 held
-  for (int64_t i = 0; i < n; ++i) m = std::max(m, v[i] < 0 ? -v[i] : v[i]);
-  return static_cast<uint64_t>(m);
+  parallel_tasks(tasks, macs, parallel_workers(), [&](int64_t task, int) {
+    const int64_t o0 = task * kColumns, o1 = std::min(out, o0 + kColumns);
+    if constexpr (std::is_same_v<T, int32_t>)
+      max_abs[static_cast<size_t>(task)] = transpose_columns32(w, in, out, o0, o1, wt.data());
+    else
+      transpose_columns<T>(w, in, out, o0, o1, wt.data());
+  });
+  if constexpr (std::is_same_v<T, int32_t>) {
+    int64_t m = 0;
+    for (int64_t a : max_abs) {
+      if (a < 0) return false;
+      m = std::max(m, a);
+    }
+    max_weight = static_cast<uint64_t>(m);
+  } else {
+    max_weight = max_magnitude(wt.data(), in * out);
+  }
+  return true;
 }
 
 }  // namespace
 
 FixedLinearWeights::FixedLinearWeights(int64_t in, int64_t out, const double* weight)
     : in_(in), out_(out) {
-  if (all_int32(weight, in * out)) {
-    transpose_weights<int32_t>(weight, in, out, transposed32_);
-    max_weight_ = max_magnitude32(transposed32_.data(), in * out);
-  } else {
-    transpose_weights<int64_t>(weight, in, out, transposed64_);
-    max_weight_ = max_magnitude(transposed64_.data(), in * out);
+  if (!transpose_weights<int32_t>(weight, in, out, transposed32_, max_weight_)) {
+    transposed32_.clear();
+    transpose_weights<int64_t>(weight, in, out, transposed64_, max_weight_);
   }
 }
 
