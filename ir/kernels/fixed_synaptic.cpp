@@ -77,28 +77,57 @@ void pixel_events(const FixedConvGeometry& g, const int64_t* x, const int64_t* p
       }
 }
 
+// Outputs accumulated in registers at once by conv_row_by_events: eight AVX2 registers.
+template <class T>
+constexpr int64_t kRegisterOutputs = 256 / sizeof(T);
+
 // One output row r of group grp by events: for every output pixel, the nonzero codes under each
-// tap add their weights to the group's contiguous outputs. Writes acc's entries of that row.
+// tap add their weights to the group's contiguous outputs, kRegisterOutputs of them at a time
+// held in registers (the rest through `a`). Writes acc's entries of that row.
 template <class T>
 [[gnu::always_inline]] inline void conv_row_by_events(const FixedConvGeometry& g,
                                                       const PixelEvents<T>& ev, const T* weights,
                                                       int64_t grp, int64_t r, T* a,
                                                       int64_t* acc) {
+  constexpr int64_t K = kRegisterOutputs<T>;
   const int64_t wp = g.width + 2 * g.padding, pixels = (g.height + 2 * g.padding) * wp;
   const int64_t cog = g.out_per_group(), cig = g.in_per_group(), wo = g.out_w();
   const int64_t plane = g.plane(), taps = g.kernel_h * g.kernel_w;
   const T* group_weights = weights + grp * taps * cig * cog;
   const int64_t* start = ev.start.data() + grp * pixels;
+  const int32_t* channel = ev.channel.data();
+  const T* code = ev.code.data();
   for (int64_t q = 0; q < wo; ++q) {
-    std::fill(a, a + cog, T{0});
-    for (int64_t i = 0; i < g.kernel_h; ++i)
-      for (int64_t j = 0; j < g.kernel_w; ++j) {
-        const int64_t pixel = (r * g.stride + i) * wp + q * g.stride + j;
-        const T* tap = group_weights + (i * g.kernel_w + j) * cig * cog;
-        for (int64_t e = start[pixel]; e < start[pixel + 1]; ++e)
-          add_event<T>(a, tap + ev.channel[static_cast<size_t>(e)] * cog,
-                       ev.code[static_cast<size_t>(e)], cog);
-      }
+    const int64_t corner = r * g.stride * wp + q * g.stride;
+    int64_t o0 = 0;
+    for (; o0 + K <= cog; o0 += K) {
+      T sum[K] = {};
+      for (int64_t i = 0; i < g.kernel_h; ++i)
+        for (int64_t j = 0; j < g.kernel_w; ++j) {
+          const int64_t pixel = corner + i * wp + j;
+          const T* tap = group_weights + (i * g.kernel_w + j) * cig * cog + o0;
+          for (int64_t e = start[pixel]; e < start[pixel + 1]; ++e) {
+            const T* __restrict w = tap + channel[e] * cog;
+            const T v = code[e];
+            if (v == 1) {
+              for (int64_t k = 0; k < K; ++k) sum[k] += w[k];
+            } else {
+              for (int64_t k = 0; k < K; ++k) sum[k] += v * w[k];
+            }
+          }
+        }
+      std::copy(sum, sum + K, a + o0);
+    }
+    if (o0 < cog) {
+      std::fill(a + o0, a + cog, T{0});
+      for (int64_t i = 0; i < g.kernel_h; ++i)
+        for (int64_t j = 0; j < g.kernel_w; ++j) {
+          const int64_t pixel = corner + i * wp + j;
+          const T* tap = group_weights + (i * g.kernel_w + j) * cig * cog + o0;
+          for (int64_t e = start[pixel]; e < start[pixel + 1]; ++e)
+            add_event<T>(a + o0, tap + channel[e] * cog, code[e], cog - o0);
+        }
+    }
     int64_t* out = acc + grp * cog * plane + r * wo + q;
     for (int64_t o = 0; o < cog; ++o) out[o * plane] = a[o];
   }

@@ -94,6 +94,9 @@ TEST(FixedConvSums, EqualTheDefinitionOnEveryGeometryAndCodeRange) {
       {"int64 sums: wide codes", {8, 6, 6, 16, 3, 3, 1, 1, 1}, -big, big, 0.2, 127, -big, big},
       {"int64 sums: wide depthwise", {4, 6, 6, 4, 3, 3, 1, 1, 4}, -big, big, 0.2, 1000, 0, 0},
       {"int64 sums: weights beyond 31 bits", {4, 5, 5, 8, 3, 3, 1, 1, 1}, 0, 4, 0.5, big, 0, 0},
+      // Outputs in register-held chunks (64 int32, 32 int64 lanes) and a remainder.
+      {"chunks and a remainder", {8, 7, 9, 130, 3, 3, 1, 1, 1}, 0, 4, 0.6, 127, 0, 0},
+      {"int64 chunks and a remainder", {4, 6, 6, 40, 3, 3, 2, 1, 1}, -big, big, 0.3, 127, -5, 5},
       // Large enough (over 2^20 multiply-adds) to run on the worker pool.
       {"pooled events", {32, 30, 29, 64, 3, 3, 1, 1, 1}, 0, 4, 0.8, 127, 0, 0},
       {"pooled depthwise", {64, 40, 40, 64, 7, 7, 1, 3, 64}, 0, 4, 0.5, 127, 0, 0},
