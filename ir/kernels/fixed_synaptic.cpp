@@ -202,30 +202,56 @@ void conv_channel_by_planes64(const FixedConvGeometry& g, const int64_t* weight,
 }
 
 // Rows [r0, r1) of a linear over output columns [o0, o0 + width): each nonzero code adds its
-// row of the transposed weights.
+// row of the transposed weights, kRegisterOutputs columns at a time held in registers. `ks` and
+// `vs` (in entries each) collect a row's nonzero codes; `a` (width entries) the remainder.
 template <class T>
 [[gnu::always_inline]] inline void linear_block(const int64_t* x, int64_t in, int64_t out,
                                                 const T* wt, int64_t r0, int64_t r1, int64_t o0,
-                                                int64_t width, T* a, int64_t* acc) {
+                                                int64_t width, T* a, int64_t* ks, T* vs,
+                                                int64_t* acc) {
+  constexpr int64_t K = kRegisterOutputs<T>;
   for (int64_t r = r0; r < r1; ++r) {
-    std::fill(a, a + width, T{0});
     const int64_t* xr = x + r * in;
+    int64_t events = 0;
     for (int64_t k = 0; k < in; ++k) {
       if (xr[k] == 0) continue;  // event-driven: a silent input adds nothing
-      add_event<T>(a, wt + k * out + o0, static_cast<T>(xr[k]), width);
+      ks[events] = k;
+      vs[events++] = static_cast<T>(xr[k]);
     }
-    std::copy(a, a + width, acc + r * out + o0);
+    int64_t* out_row = acc + r * out + o0;
+    int64_t c0 = 0;
+    for (; c0 + K <= width; c0 += K) {
+      T sum[K] = {};
+      for (int64_t e = 0; e < events; ++e) {
+        const T* __restrict w = wt + ks[e] * out + o0 + c0;
+        const T v = vs[e];
+        if (v == 1) {
+          for (int64_t k = 0; k < K; ++k) sum[k] += w[k];
+        } else {
+          for (int64_t k = 0; k < K; ++k) sum[k] += v * w[k];
+        }
+      }
+      std::copy(sum, sum + K, out_row + c0);
+    }
+    if (c0 < width) {
+      std::fill(a, a + (width - c0), T{0});
+      for (int64_t e = 0; e < events; ++e)
+        add_event<T>(a, wt + ks[e] * out + o0 + c0, vs[e], width - c0);
+      std::copy(a, a + (width - c0), out_row + c0);
+    }
   }
 }
 
-NEUROTILE_SIMD_CLONES void linear_block32(
-    const int64_t* x, int64_t in, int64_t out, const int32_t* wt, int64_t r0, int64_t r1,
-    int64_t o0, int64_t width, int32_t* a, int64_t* acc) {
-  linear_block<int32_t>(x, in, out, wt, r0, r1, o0, width, a, acc);
+NEUROTILE_SIMD_CLONES void linear_block32(const int64_t* x, int64_t in, int64_t out,
+                                          const int32_t* wt, int64_t r0, int64_t r1, int64_t o0,
+                                          int64_t width, int32_t* a, int64_t* ks, int32_t* vs,
+                                          int64_t* acc) {
+  linear_block<int32_t>(x, in, out, wt, r0, r1, o0, width, a, ks, vs, acc);
 }
 void linear_block64(const int64_t* x, int64_t in, int64_t out, const int64_t* wt, int64_t r0,
-                    int64_t r1, int64_t o0, int64_t width, int64_t* a, int64_t* acc) {
-  linear_block<int64_t>(x, in, out, wt, r0, r1, o0, width, a, acc);
+                    int64_t r1, int64_t o0, int64_t width, int64_t* a, int64_t* ks, int64_t* vs,
+                    int64_t* acc) {
+  linear_block<int64_t>(x, in, out, wt, r0, r1, o0, width, a, ks, vs, acc);
 }
 
 }  // namespace
@@ -400,7 +426,11 @@ template <class T>
 void FixedLinearWeights::sums_as(const int64_t* x, int64_t rows, int64_t* acc) const {
   const std::vector<T>& wt = transposed<T>();
   const int workers = parallel_workers();
-  std::vector<std::vector<T>> scratch(static_cast<size_t>(workers));
+  struct Scratch {
+    std::vector<T> a, vs;
+    std::vector<int64_t> ks;
+  };
+  std::vector<Scratch> scratch(static_cast<size_t>(workers));
   const int64_t blocks = (rows + kLinearRows - 1) / kLinearRows, panels = panel_count(out_);
   const double macs = static_cast<double>(rows) * static_cast<double>(in_ * out_);
   // Task = (block of rows, panel of output columns): each writes its own block of acc.
@@ -408,12 +438,16 @@ void FixedLinearWeights::sums_as(const int64_t* x, int64_t rows, int64_t* acc) c
     const int64_t r0 = (task / panels) * kLinearRows, r1 = std::min(rows, r0 + kLinearRows);
     const int64_t o0 = (task % panels) * kPanelColumns;
     const int64_t width = std::min(kPanelColumns, out_ - o0);
-    std::vector<T>& a = scratch[static_cast<size_t>(worker)];
-    a.resize(static_cast<size_t>(width));
+    Scratch& sc = scratch[static_cast<size_t>(worker)];
+    sc.a.resize(static_cast<size_t>(width));
+    sc.ks.resize(static_cast<size_t>(in_));
+    sc.vs.resize(static_cast<size_t>(in_));
     if constexpr (std::is_same_v<T, int32_t>)
-      linear_block32(x, in_, out_, wt.data(), r0, r1, o0, width, a.data(), acc);
+      linear_block32(x, in_, out_, wt.data(), r0, r1, o0, width, sc.a.data(), sc.ks.data(),
+                     sc.vs.data(), acc);
     else
-      linear_block64(x, in_, out_, wt.data(), r0, r1, o0, width, a.data(), acc);
+      linear_block64(x, in_, out_, wt.data(), r0, r1, o0, width, sc.a.data(), sc.ks.data(),
+                     sc.vs.data(), acc);
   });
 }
 

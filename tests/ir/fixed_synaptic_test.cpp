@@ -132,10 +132,12 @@ TEST(FixedLinearSums, EqualTheDefinitionForSpikesCountsAndWideCodes) {
     double zero;
     int64_t weight_max;
   };
-  // Rows and outputs not multiples of the kernel's blocks; 600 outputs span three panels.
+  // Rows and outputs not multiples of the kernel's blocks (8 rows, panels of 256 columns, 64
+  // int32 or 32 int64 columns in registers); 600 outputs span three panels.
   const Case cases[] = {{64, 600, 19, 0, 1, 0.85, 127},  {40, 33, 3, 0, 4, 0.5, 127},
                         {17, 300, 9, 0, 1, 0.9, 127},    {24, 20, 5, -2000, 2000, 0.0, 127},
                         {16, 12, 4, -big, big, 0.3, 127}, {16, 12, 4, 0, 4, 0.3, big},
+                        {16, 40, 4, -big, big, 0.3, 127},  // int64: 32 columns and 8 more
                         {8, 5, 1, 0, 0, 0.0, 127},
                         {512, 700, 21, 0, 1, 0.8, 127}};  // pooled: over 2^20 multiply-adds
   for (const Case& k : cases) {
