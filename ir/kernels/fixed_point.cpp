@@ -148,9 +148,10 @@ struct SynapticParams {
   AccumulatorShifts shifts;
 };
 
-SynapticParams synaptic_params(NodeRun& run, int64_t out) {
+// `weights_checked`: the caller has already checked the weights are integers.
+SynapticParams synaptic_params(NodeRun& run, int64_t out, bool weights_checked = false) {
   SynapticParams p;
-  check_integers(run.param("weight"), "weight");
+  if (!weights_checked) check_integers(run.param("weight"), "weight");
   const Tensor* bias = run.optional_param("bias");
   p.bias = bias ? integer_param(*bias, "bias") : std::vector<int64_t>(static_cast<size_t>(out), 0);
   p.multiplier = run.node.attrs.get_ints("requant_multiplier");
@@ -229,11 +230,13 @@ void fixed_linear(NodeRun& run) {
   const int64_t rows = in == 0 ? 0 : numel(xs) / in;
   const int64_t bits = bits_attr(run.node);
   const double s_in = input_scale(run.node);
-  const SynapticParams p = synaptic_params(run, out);
+  // The weights are checked to be integers while they are rearranged: one pass over them.
+  const FixedLinearWeights weights(in, out, wt.data.data());
+  if (!weights.integers()) check_integers(wt, "weight");  // throws naming the first one
+  const SynapticParams p = synaptic_params(run, out, true);
   Shape out_shape = xs;
   out_shape.back() = out;
   const double dense_macs = static_cast<double>(rows * in * out);
-  const FixedLinearWeights weights(in, out, wt.data.data());
   std::vector<int64_t> x, acc(static_cast<size_t>(rows * out));
   for_each_step<double>(run, out_shape, [&](int64_t t, double* y) {
     codes_of(run.input(0).at(t), s_in, bits, x);

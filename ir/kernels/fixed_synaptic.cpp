@@ -337,79 +337,87 @@ void FixedConvWeights::sums(const int64_t* x, const int64_t* pad_code, int64_t* 
 
 namespace {
 
-// wt[k * out + o] = w[o * in + k] for o in [o0, o1), in tiles that keep both sides in cache.
-// Returns max |w| over those columns, or -1 when T = int32 and some |w| exceeds 2^31 - 1 (the
-// caller then transposes into int64).
+// What a transposition found in its columns.
+struct ColumnFacts {
+  int64_t max_abs = 0;    // max |w| (int32 pass)
+  bool beyond32 = false;  // some |w| > 2^31 - 1: transpose into int64 instead
+  bool fraction = false;  // some w is not an integer in [-2^63, 2^63)
+};
+
+// wt[k * out + o] = w[o * in + k] for o in [o0, o1), in tiles that keep both sides in cache,
+// checking on the way that every w is an integer (so the weights are read once).
 template <class T>
-[[gnu::always_inline]] inline int64_t transpose_columns(const double* w, int64_t in, int64_t out,
-                                                        int64_t o0, int64_t o1, T* wt) {
+[[gnu::always_inline]] inline ColumnFacts transpose_columns(const double* w, int64_t in,
+                                                            int64_t out, int64_t o0, int64_t o1,
+                                                            T* wt) {
   constexpr int64_t kTile = 64;
-  constexpr double kTop = static_cast<double>(std::numeric_limits<int32_t>::max());
+  constexpr double kTwo52 = 0x1p52;  // every double from 2^52 up is an integer
+  constexpr double kTop = std::is_same_v<T, int32_t>
+                              ? static_cast<double>(std::numeric_limits<int32_t>::max())
+                              : 0x1p63;
   int64_t max_abs = 0;
-  int beyond = 0;
+  int beyond = 0, fraction = 0;
   for (int64_t k0 = 0; k0 < in; k0 += kTile) {
     const int64_t k1 = std::min(in, k0 + kTile);
     for (int64_t o = o0; o < o1; ++o)
-      for (int64_t k = k0; k < k1; ++k) {
+      for (int64_t k = k0; k < k1; ++k) {  // bitwise operators: no branches
         const double v = w[o * in + k];
-        if constexpr (std::is_same_v<T, int32_t>) {
-          const bool fits = std::fabs(v) <= kTop;
-          beyond |= static_cast<int>(!fits);
-          const int32_t code = static_cast<int32_t>(fits ? v : 0.0);
-          wt[k * out + o] = code;
+        const double a = std::fabs(v);
+        fraction |= static_cast<int>(!((a >= kTwo52) | ((a + kTwo52) - kTwo52 == a)));
+        const bool fits = std::is_same_v<T, int32_t> ? a <= kTop : (v >= -0x1p63) & (v < kTop);
+        beyond |= static_cast<int>(!fits);
+        const T code = static_cast<T>(fits ? v : 0.0);
+        wt[k * out + o] = code;
+        if constexpr (std::is_same_v<T, int32_t>)
           max_abs = std::max<int64_t>(max_abs, code < 0 ? -int64_t{code} : code);
-        } else {
-          wt[k * out + o] = static_cast<int64_t>(v);
-        }
       }
   }
-  if constexpr (std::is_same_v<T, int32_t>) return beyond ? -1 : max_abs;
-  return 0;  // the int64 caller measures its own maximum
+  return {max_abs, std::is_same_v<T, int32_t> && beyond != 0,
+          fraction != 0 || (!std::is_same_v<T, int32_t> && beyond != 0)};
 }
 
-NEUROTILE_SIMD_CLONES int64_t transpose_columns32(const double* w, int64_t in, int64_t out,
-                                                  int64_t o0, int64_t o1, int32_t* wt) {
+NEUROTILE_SIMD_CLONES ColumnFacts transpose_columns32(const double* w, int64_t in, int64_t out,
+                                                      int64_t o0, int64_t o1, int32_t* wt) {
   return transpose_columns<int32_t>(w, in, out, o0, o1, wt);
 }
 
-// The transposed weights as T; false when T = int32 and a weight does not fit it.
+// The transposed weights as T and what the transposition found over all columns.
 template <class T>
-bool transpose_weights(const double* w, int64_t in, int64_t out, std::vector<T>& wt,
-                       uint64_t& max_weight) {
+ColumnFacts transpose_weights(const double* w, int64_t in, int64_t out, std::vector<T>& wt) {
   constexpr int64_t kColumns = 64;
   wt.resize(static_cast<size_t>(in * out));
   const int64_t tasks = (out + kColumns - 1) / kColumns;
-  std::vector<int64_t> max_abs(static_cast<size_t>(tasks), 0);
+  std::vector<ColumnFacts> facts(static_cast<size_t>(tasks));
   const double macs = static_cast<double>(in) * static_cast<double>(out);
   // Task = a block of output columns: each writes its own columns of every row of wt.
   parallel_tasks(tasks, macs, parallel_workers(), [&](int64_t task, int) {
     const int64_t o0 = task * kColumns, o1 = std::min(out, o0 + kColumns);
     if constexpr (std::is_same_v<T, int32_t>)
-      max_abs[static_cast<size_t>(task)] = transpose_columns32(w, in, out, o0, o1, wt.data());
+      facts[static_cast<size_t>(task)] = transpose_columns32(w, in, out, o0, o1, wt.data());
     else
-      transpose_columns<T>(w, in, out, o0, o1, wt.data());
+      facts[static_cast<size_t>(task)] = transpose_columns<T>(w, in, out, o0, o1, wt.data());
   });
-  if constexpr (std::is_same_v<T, int32_t>) {
-    int64_t m = 0;
-    for (int64_t a : max_abs) {
-      if (a < 0) return false;
-      m = std::max(m, a);
-    }
-    max_weight = static_cast<uint64_t>(m);
-  } else {
-    max_weight = max_magnitude(wt.data(), in * out);
+  ColumnFacts all;
+  for (const ColumnFacts& f : facts) {
+    all.max_abs = std::max(all.max_abs, f.max_abs);
+    all.beyond32 = all.beyond32 || f.beyond32;
+    all.fraction = all.fraction || f.fraction;
   }
-  return true;
+  return all;
 }
 
 }  // namespace
 
 FixedLinearWeights::FixedLinearWeights(int64_t in, int64_t out, const double* weight)
     : in_(in), out_(out) {
-  if (!transpose_weights<int32_t>(weight, in, out, transposed32_, max_weight_)) {
+  ColumnFacts facts = transpose_weights<int32_t>(weight, in, out, transposed32_);
+  max_weight_ = static_cast<uint64_t>(facts.max_abs);
+  if (facts.beyond32) {
     transposed32_.clear();
-    transpose_weights<int64_t>(weight, in, out, transposed64_, max_weight_);
+    facts = transpose_weights<int64_t>(weight, in, out, transposed64_);
+    max_weight_ = max_magnitude(transposed64_.data(), in * out);
   }
+  integers_ = !facts.fraction;
 }
 
 template <class T>

@@ -57,8 +57,12 @@ class FixedConvWeights {
 // A linear's integer weights [out][in], rearranged once per node run for linear_sums.
 class FixedLinearWeights {
  public:
-  // `weight` holds out * in integers (as a fixed-point node's parameter stores them), row-major.
+  // `weight` holds out * in numbers, row-major: integers, as a fixed-point node's parameter
+  // stores them; integers() says whether they all were (sums are meaningless otherwise).
   FixedLinearWeights(int64_t in, int64_t out, const double* weight);
+
+  // Whether every weight is an integer in [-2^63, 2^63).
+  bool integers() const { return integers_; }
 
   // acc[r * out + o] = sum over k of x[r * in + k] * weight[o][k] for r in [0, rows): exact int64.
   void sums(const int64_t* x, int64_t rows, int64_t* acc) const;
@@ -71,6 +75,7 @@ class FixedLinearWeights {
 
   int64_t in_ = 0, out_ = 0;
   uint64_t max_weight_ = 0;
+  bool integers_ = true;
   // [in][out]: the narrow copy when every weight fits int32; the wide one filled on first use.
   std::vector<int32_t> transposed32_;
   mutable std::vector<int64_t> transposed64_;

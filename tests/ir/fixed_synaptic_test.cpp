@@ -4,6 +4,7 @@
 // int64 accumulation.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <random>
@@ -150,6 +151,18 @@ TEST(FixedLinearSums, EqualTheDefinitionForSpikesCountsAndWideCodes) {
     std::vector<int64_t> acc(static_cast<size_t>(k.rows * k.out), -1);
     weights.sums(x.data(), k.rows, acc.data());
     EXPECT_EQ(acc, reference_linear(k.in, k.out, w, x, k.rows)) << k.in << "x" << k.out;
+  }
+}
+
+TEST(FixedLinearSums, WeightsThatAreNotInt64IntegersAreReported) {
+  const double beyond = 0x1p63, wide = 0x1p40;
+  for (double odd : {0.5, -3.25, beyond, -beyond * 2, std::nan("")}) {
+    const std::vector<double> w = {1, 2, 3, odd, 5, 6};
+    EXPECT_FALSE(FixedLinearWeights(3, 2, w.data()).integers()) << odd;
+  }
+  for (double fine : {0.0, -7.0, wide, -beyond}) {
+    const std::vector<double> w = {1, 2, 3, fine, 5, 6};
+    EXPECT_TRUE(FixedLinearWeights(3, 2, w.data()).integers()) << fine;
   }
 }
 
