@@ -228,10 +228,12 @@ Compilation compile(const CompileOptions& o) {
   for (const ir::Inputs& in : calibration.inputs)
     observations.push_back(ir::select_inputs(c.model, in));
   c.calibration = std::move(calibration.inputs);
+  // The real values' ranges reassociate_attention's float runs record, for quantize to reuse.
+  passes::RealRanges ranges;
   for (const passes::Pass& pass : passes::pipeline_passes()) {
     passes::PassReport report;
     stages.run(pass.name, [&] {
-          c.model = passes::run_pass(pass, std::move(c.model), observations, report);
+          c.model = passes::run_pass(pass, std::move(c.model), observations, report, &ranges);
         }, {&c.model, nullptr, nullptr}, "graph", [&] { verify_graph(c.model); });
     c.passes.push_back(std::move(report));
     if (pass.name == o.stop_after) break;
@@ -243,7 +245,7 @@ Compilation compile(const CompileOptions& o) {
         passes::QuantizeOptions options;
         options.weight_bits = c.weight_bits;
         options.membrane_bits = c.membrane_bits;
-        c.fixed = passes::quantize(c.model, options, c.calibration);
+        c.fixed = passes::quantize(c.model, options, c.calibration, &ranges);
       }, {&c.fixed, nullptr, nullptr}, "graph", [&] {
         verify_graph(c.fixed);
         runtime::check_fixed_point_attributes(c.fixed);

@@ -33,7 +33,8 @@ ir::Graph fold_batchnorm_noting(ir::Graph graph, PassContext& context) {
 }
 
 ir::Graph reassociate_attention_measured(ir::Graph graph, PassContext& context) {
-  return reassociate_attention(std::move(graph), context.observations, &context.notes);
+  return reassociate_attention(std::move(graph), context.observations, &context.notes,
+                               context.ranges);
 }
 
 }  // namespace
@@ -64,12 +65,12 @@ double dense_macs_per_forward(const ir::Graph& graph) {
 }
 
 ir::Graph run_pass(const Pass& pass, ir::Graph graph, const std::vector<ir::Inputs>& observations,
-                   PassReport& report) {
+                   PassReport& report, RealRanges* ranges) {
   report.name = pass.name;
   report.ops_before = static_cast<int64_t>(graph.nodes.size());
   report.params_before = static_cast<double>(graph.parameter_count());
   report.macs_before = dense_macs_per_forward(graph);
-  PassContext context{observations, report.notes};
+  PassContext context{observations, report.notes, ranges};
   graph = pass.run(std::move(graph), context);
   report.ops_after = static_cast<int64_t>(graph.nodes.size());
   report.params_after = static_cast<double>(graph.parameter_count());

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "compiler/passes/real_ranges.h"
 #include "ir/graph.h"
 #include "ir/interpreter.h"
 
@@ -25,6 +26,9 @@ struct PassReport {
 struct PassContext {
   const std::vector<ir::Inputs>& observations;  // calibration observations
   std::vector<std::string>& notes;              // the pass's PassReport::notes
+  // Where a pass that runs the float model on the observations records the ranges of its real
+  // values for quantize (real_ranges.h), or nullptr.
+  RealRanges* ranges = nullptr;
 };
 
 using PassFunction = ir::Graph (*)(ir::Graph, PassContext&);
@@ -38,9 +42,10 @@ struct Pass {
 const std::vector<Pass>& pipeline_passes();
 
 // Runs `pass` on `graph` with the calibration `observations` (graph inputs by name) and fills
-// `report` (sizes and dense work before and after, the pass's notes). Does not verify.
+// `report` (sizes and dense work before and after, the pass's notes). Does not verify. `ranges`
+// (PassContext::ranges) is where a measuring pass records the real values' ranges.
 ir::Graph run_pass(const Pass& pass, ir::Graph graph, const std::vector<ir::Inputs>& observations,
-                   PassReport& report);
+                   PassReport& report, RealRanges* ranges = nullptr);
 
 // Runs every pass in order on `observations` (the calibration observations the measuring passes
 // run on: reassociate_attention's event counts), verifying the graph after each (ir::Error

@@ -23,29 +23,23 @@ bool has_integer_weights(ir::Op op) {
   return form == ir::FixedPointForm::integer_conv2d || form == ir::FixedPointForm::integer_linear;
 }
 
-// max|v| of every real value over the calibration observations (float64 reference).
-std::map<std::string, double> real_ranges(const ir::Graph& graph,
-                                          const std::vector<ir::Inputs>& calibration) {
-  std::map<std::string, double> range;
-  ir::RunOptions options;
-  options.precision = ir::Precision::f64;
-  options.keep_all = true;
-  for (const ir::Inputs& inputs : calibration) {
-    const ir::RunResult result = ir::run(graph, ir::select_inputs(graph, inputs), options);
-    for (const auto& [name, trace] : result.values) {
-      const ir::ValueId id = graph.find_value(name);
-      if (id < 0 || graph.value(id).domain != ir::Domain::real) continue;
-      double& m = range[name];
-      for (const auto& step : trace.steps)
-        for (double x : step) m = std::max(m, std::abs(x));
-    }
+// The ranges quantize chooses grids from: `measured` when it covers every real value `graph`'s
+// nodes compute over as many observations as `calibration` holds, else one float64 run per
+// observation; the bound inputs are measured from `calibration` in both cases.
+RealRanges real_ranges(const ir::Graph& graph, const std::vector<ir::Inputs>& calibration,
+                       const RealRanges* measured) {
+  bool covered = measured && measured->observations == static_cast<int64_t>(calibration.size());
+  for (size_t i = 0; covered && i < graph.nodes.size(); ++i) {
+    const ir::Value& v = graph.value(graph.nodes[i].outputs.at(0));
+    covered = graph.nodes[i].op == ir::Op::input || v.domain != ir::Domain::real ||
+              measured->max_abs.count(v.name);
   }
-  // Bound inputs are not part of a run's values: measure them from the observations.
+  RealRanges range = covered ? *measured : measure_real_ranges(graph, calibration);
   for (const ir::Inputs& inputs : calibration)
     for (const auto& [name, tensor] : inputs) {
       const ir::ValueId id = graph.find_value(name);
       if (id < 0 || graph.value(id).domain != ir::Domain::real) continue;
-      double& m = range[name];
+      double& m = range.max_abs[name];
       for (double x : tensor.data) m = std::max(m, std::abs(x));
     }
   return range;
@@ -231,7 +225,7 @@ void quantize_multispike(ir::Node& node, double s_in) {
 }  // namespace
 
 ir::Graph quantize(ir::Graph inference_form, const QuantizeOptions& o,
-                   const std::vector<ir::Inputs>& calibration) {
+                   const std::vector<ir::Inputs>& calibration, const RealRanges* measured) {
   check_weight_bits(o.weight_bits);
   ir::Graph g = orthogonal_as_linear(std::move(inference_form));
   if (o.membrane_bits < 8 || o.membrane_bits > 32)
@@ -240,7 +234,7 @@ ir::Graph quantize(ir::Graph inference_form, const QuantizeOptions& o,
   if (calibration.empty())
     throw ir::Error("quantize needs at least one calibration observation to choose the grids of "
                     "real values; pass frontend::calibration_inputs(...)");
-  const std::map<std::string, double> range = real_ranges(g, calibration);
+  const std::map<std::string, double> range = real_ranges(g, calibration, measured).max_abs;
   std::map<ir::ValueId, double> real;  // out_scale of every real value
   for (ir::ValueId id = 0; id < static_cast<ir::ValueId>(g.values.size()); ++id)
     if (g.value(id).domain == ir::Domain::real) {

@@ -6,6 +6,7 @@
 
 #include <vector>
 
+#include "compiler/passes/real_ranges.h"
 #include "ir/graph.h"
 #include "ir/interpreter.h"
 #include "ir/tensor.h"
@@ -19,11 +20,15 @@ struct QuantizeOptions {
 
 // Quantizes `inference_form` (the output of run_pipeline). The grid of every real value is
 // chosen from its largest magnitude over `calibration` (the float64 interpreter, one run per
-// observation): out_scale = 2^ceil(log2(2 max|v| / (2^(membrane_bits-1) - 1))), one bit of
-// headroom. Weights of conv2d/linear become codes round_half_even(w / s[c]) with
-// s[c] = max|w[c]| / (2^(weight_bits-1) - 1) per output channel. The result runs in the same
-// interpreter (nodes carry `fixed_point`). Throws ir::Error for an unsupported bit width, an
-// empty calibration set, or a graph the interpreter cannot run on it.
+// observation; or `measured`, the ranges those runs gave, when it covers every real value a node
+// of the graph computes over calibration.size() observations: the compile driver passes what
+// reassociate_attention's runs of the same observations recorded, which hold for this graph
+// because the passes after it change no real value: real_ranges.h):
+// out_scale = 2^ceil(log2(2 max|v| / (2^(membrane_bits-1) - 1))), one bit of headroom. Weights
+// of conv2d/linear become codes round_half_even(w / s[c]) with s[c] = max|w[c]| /
+// (2^(weight_bits-1) - 1) per output channel. The result runs in the same interpreter (nodes
+// carry `fixed_point`). Throws ir::Error for an unsupported bit width, an empty calibration set,
+// or a graph the interpreter cannot run on it.
 // Symmetric per-output-channel codes of a conv2d/linear weight (axis 0 = output channel):
 // scale[c] = max|w[c]| / (2^(bits-1) - 1) (1 for an all-zero channel), code = round_half_even(
 // w / scale[c]) stored as i8 (bits <= 8) or i32.
@@ -38,6 +43,7 @@ WeightCodes weight_codes(const ir::Tensor& weight, int weight_bits);
 ir::Graph round_weights(ir::Graph inference_form, int weight_bits);
 
 ir::Graph quantize(ir::Graph inference_form, const QuantizeOptions& options,
-                   const std::vector<ir::Inputs>& calibration);
+                   const std::vector<ir::Inputs>& calibration,
+                   const RealRanges* measured = nullptr);
 
 }  // namespace passes

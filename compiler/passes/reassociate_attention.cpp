@@ -1,6 +1,7 @@
 #include "compiler/passes/reassociate_attention.h"
 
 #include <cstddef>
+#include <functional>
 #include <initializer_list>
 #include <map>
 #include <set>
@@ -11,6 +12,7 @@
 #include <fmt/format.h>
 
 #include "compiler/passes/graph_edit.h"
+#include "compiler/passes/side_by_side.h"
 #include "ir/kernels/node_run.h"
 #include "ir/shape_inference.h"
 
@@ -93,7 +95,8 @@ std::vector<std::pair<int32_t, int32_t>> reassociable_attentions(const ir::Graph
 }
 
 std::vector<AttentionOrder> choose_attention_order(const ir::Graph& graph,
-                                                   const std::vector<ir::Inputs>& observations) {
+                                                   const std::vector<ir::Inputs>& observations,
+                                                   RealRanges* ranges) {
   const auto found = reassociable_attentions(graph);
   std::vector<AttentionOrder> orders;
   if (found.empty()) return orders;
@@ -111,8 +114,17 @@ std::vector<AttentionOrder> choose_attention_order(const ir::Graph& graph,
     o.sv = b.name;
     orders.push_back(o);
   }
-  for (const ir::Inputs& in : observations) {
-    const ir::RunResult r = ir::run(graph, ir::select_inputs(graph, in), options);
+  // One run per observation, side by side; the counts are summed in observation order below.
+  std::vector<ir::RunResult> runs(observations.size());
+  std::vector<RealRanges> parts(ranges ? observations.size() : 0);
+  std::vector<std::function<void()>> tasks;
+  for (size_t i = 0; i < observations.size(); ++i)
+    tasks.push_back([&, i] {
+      runs[i] = run_recording_ranges(graph, observations[i], options, ranges ? &parts[i] : nullptr);
+    });
+  run_side_by_side(tasks);
+  for (const RealRanges& part : parts) merge_ranges(*ranges, part);
+  for (const ir::RunResult& r : runs) {
     for (size_t n = 0; n < found.size(); ++n) {
       const ir::Node& a = graph.nodes.at(static_cast<size_t>(found[n].first));
       const ir::Node& b = graph.nodes.at(static_cast<size_t>(found[n].second));
@@ -242,7 +254,7 @@ std::vector<std::string> attention_order_notes(const std::vector<AttentionOrder>
 }
 
 ir::Graph reassociate_attention(ir::Graph graph, const std::vector<ir::Inputs>& observations,
-                                std::vector<std::string>* notes) {
+                                std::vector<std::string>* notes, RealRanges* ranges) {
   const auto say = [notes](std::string note) {
     if (notes) notes->push_back(std::move(note));
   };
@@ -260,7 +272,7 @@ ir::Graph reassociate_attention(ir::Graph graph, const std::vector<ir::Inputs>& 
         return graph;
       }
   }
-  const std::vector<AttentionOrder> orders = choose_attention_order(graph, observations);
+  const std::vector<AttentionOrder> orders = choose_attention_order(graph, observations, ranges);
   for (std::string& note : attention_order_notes(orders, observations.size())) say(std::move(note));
   return apply_attention_orders(std::move(graph), orders);
 }

@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "compiler/passes/real_ranges.h"
 #include "ir/graph.h"
 #include "ir/interpreter.h"
 
@@ -36,11 +37,15 @@ struct AttentionOrder {
 std::vector<std::pair<int32_t, int32_t>> reassociable_attentions(const ir::Graph& graph);
 
 // The reassociable attentions of `graph` and their costs measured by the float64 interpreter on
-// `observations` (graph inputs by name; entries the graph has no input for are ignored). No
-// observations: every cost is 0 and every attention keeps (Q Kᵀ) V. Throws ir::Error when an
-// observation lacks one of the graph's inputs.
+// `observations` (graph inputs by name; entries the graph has no input for are ignored), one
+// whole run per observation, the observations side by side (side_by_side.h). No observations:
+// every cost is 0 and every attention keeps (Q Kᵀ) V. Throws ir::Error when an observation lacks
+// one of the graph's inputs. When `ranges` is given and there is an attention to measure, the
+// runs also fold the largest magnitude of every real value into it (real_ranges.h), so that
+// quantize need not run the same observations again.
 std::vector<AttentionOrder> choose_attention_order(const ir::Graph& graph,
-                                                   const std::vector<ir::Inputs>& observations);
+                                                   const std::vector<ir::Inputs>& observations,
+                                                   RealRanges* ranges = nullptr);
 
 // Rewrites each reassociable attention whose entry of `orders` (matched by the sv node's name)
 // says kv_first: kv_matmul(k, v[, mask]) is inserted before the sv node, which becomes
@@ -52,10 +57,12 @@ ir::Graph apply_attention_orders(ir::Graph graph, const std::vector<AttentionOrd
 std::vector<std::string> attention_order_notes(const std::vector<AttentionOrder>& orders,
                                                size_t observations);
 
-// The pass: choose_attention_order on `observations`, then apply_attention_orders. Appends
-// attention_order_notes to `notes` when given (or why nothing was measured: no observations, or
-// an input the observations do not bind).
+// The pass: choose_attention_order on `observations` (recording `ranges` when given), then
+// apply_attention_orders. Appends attention_order_notes to `notes` when given (or why nothing was
+// measured: no observations, or an input the observations do not bind). The rewrite changes no
+// real value (docs/ir.md, "Attention order"), so the recorded ranges hold for its result.
 ir::Graph reassociate_attention(ir::Graph graph, const std::vector<ir::Inputs>& observations,
-                                std::vector<std::string>* notes = nullptr);
+                                std::vector<std::string>* notes = nullptr,
+                                RealRanges* ranges = nullptr);
 
 }  // namespace passes
