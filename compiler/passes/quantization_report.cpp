@@ -2,9 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <set>
 #include <sstream>
 
 #include "compiler/passes/quantize.h"
+#include "compiler/passes/side_by_side.h"
 #include "ir/cost.h"
 #include "ir/error.h"
 
@@ -112,6 +115,15 @@ class Agreement {
   int64_t spike_exact_ = 0, observations_ = 0;
 };
 
+// ir::run with the options moved into the interpreter: feeds are not copied.
+ir::RunResult run_taking_options(const ir::Graph& graph, const ir::Inputs& inputs,
+                                 ir::RunOptions options) {
+  ir::Interpreter interpreter(graph, std::move(options));
+  interpreter.bind(inputs);
+  interpreter.run_all();
+  return interpreter.finish();
+}
+
 }  // namespace
 
 QuantizationReport report_quantization(const ir::Graph& float_graph, const ir::Graph& fixed_graph,
@@ -156,34 +168,60 @@ QuantizationReport report_quantization(const ir::Graph& float_graph, const ir::G
   Agreement free_running(report.layers, action), weights_only(report.layers, action),
       float32(report.layers, action), arithmetic(report.layers, action);
   std::vector<int64_t> tf_equal(report.layers.size(), 0);
+  std::set<std::string> layer_names;
+  for (const LayerAgreement& l : report.layers) layer_names.insert(l.name);
+  std::map<std::string, size_t> last_reader;  // the last layer alone reading each forced input
+  for (size_t i = 0; i < alone.size(); ++i)
+    last_reader[alone[i].value(alone[i].inputs[0]).name] = i;
   for (const ir::Inputs& obs : inputs) {
     const ir::Inputs float_inputs = ir::select_inputs(float_graph, obs);
     const ir::Inputs fixed_inputs = ir::select_inputs(fixed_graph, obs);
-    const ir::RunResult ref = ir::run(float_graph, float_inputs, outputs);
-    ir::RunResult free = ir::run(fixed_graph, fixed_inputs, outputs);
-    {
-      for (const LayerAgreement& l : report.layers) forcing.feeds[l.name] = ref.values.at(l.name);
-      const ir::RunResult forced = ir::run(fixed_graph, fixed_inputs, forcing);
+    // Two runs side by side (side_by_side.h): the float reference, then the teacher-forced
+    // fixed-point run fed its spikes and each layer alone; and the free-running fixed-point run.
+    // The baselines follow on each. The figures are added up afterwards in one fixed order.
+    ir::RunResult ref, free, rounded_run, float32_run;
+    std::vector<int64_t> forced_equal(report.layers.size(), 0);
+    const auto reference_and_forced = [&] {
+      ref = ir::run(float_graph, float_inputs, outputs);
+      // The float spikes go into the forced run and come back out of it (kept), not copied.
+      ir::RunOptions fed = forcing;
+      for (const LayerAgreement& l : report.layers) {
+        fed.feeds[l.name] = std::move(ref.values.at(l.name));
+        fed.keep.insert(l.name);
+      }
+      ir::RunResult forced = run_taking_options(fixed_graph, fixed_inputs, std::move(fed));
+      for (const LayerAgreement& l : report.layers)
+        ref.values.at(l.name) = std::move(forced.values.at(l.name));
       for (size_t i = 0; i < alone.size(); ++i) {
         const std::string& name = report.layers[i].name;
         const ir::Graph& one = alone[i];
         ir::RunOptions feed;
         feed.precision = ir::Precision::f64;
         const std::string& x = one.value(one.inputs[0]).name;
-        feed.feeds[x] = forced.values.at(x);
-        const ir::RunResult got = ir::run(one, {}, feed);
-        tf_equal[i] += equal_elements(ref.values.at(name), got.values.at(name), name);
+        // Moved at its last reader; a layer's input that is another layer's output was fed the
+        // float spikes and stays in the reference.
+        if (layer_names.count(x))
+          feed.feeds[x] = ref.values.at(x);
+        else if (last_reader.at(x) != i)
+          feed.feeds[x] = forced.values.at(x);
+        else
+          feed.feeds[x] = std::move(forced.values.at(x));
+        const ir::RunResult got = run_taking_options(one, {}, std::move(feed));
+        forced_equal[i] = equal_elements(ref.values.at(name), got.values.at(name), name);
       }
-    }
+      if (baselines) rounded_run = ir::run(rounded, float_inputs, outputs);
+    };
+    const auto free_running_runs = [&] {
+      free = ir::run(fixed_graph, fixed_inputs, outputs);
+      if (baselines) float32_run = ir::run(float_graph, float_inputs, outputs_f32);
+    };
+    run_side_by_side({reference_and_forced, free_running_runs});
+    for (size_t i = 0; i < forced_equal.size(); ++i) tf_equal[i] += forced_equal[i];
     free_running.add(ref, free);
     if (baselines) {
-      {
-        const ir::RunResult r = ir::run(rounded, float_inputs, outputs);
-        weights_only.add(ref, r);
-        arithmetic.add(r, free);
-      }
-      free = {};
-      float32.add(ref, ir::run(float_graph, float_inputs, outputs_f32));
+      weights_only.add(ref, rounded_run);
+      arithmetic.add(rounded_run, free);
+      float32.add(ref, float32_run);
     }
     ++report.observations;
   }
