@@ -23,22 +23,28 @@ bool has_integer_weights(ir::Op op) {
   return form == ir::FixedPointForm::integer_conv2d || form == ir::FixedPointForm::integer_linear;
 }
 
-// The ranges quantize chooses grids from: `measured` when it covers every real value `graph`'s
-// nodes compute over as many observations as `calibration` holds, else one float64 run per
-// observation; the bound inputs are measured from `calibration` in both cases.
-RealRanges real_ranges(const ir::Graph& graph, const std::vector<ir::Inputs>& calibration,
-                       const RealRanges* measured) {
+// The ranges quantize chooses grids from: `measured` when it covers every real value the nodes
+// of `g` (the graph being quantized) compute over as many observations as `calibration` holds,
+// else one float64 run per observation of `inference_form` with its transforms as linear layers
+// (what `g` computes); the bound inputs are measured from `calibration` in both cases.
+RealRanges real_ranges(const ir::Graph& g, const ir::Graph& inference_form,
+                       const std::vector<ir::Inputs>& calibration, const RealRanges* measured) {
   bool covered = measured && measured->observations == static_cast<int64_t>(calibration.size());
-  for (size_t i = 0; covered && i < graph.nodes.size(); ++i) {
-    const ir::Value& v = graph.value(graph.nodes[i].outputs.at(0));
-    covered = graph.nodes[i].op == ir::Op::input || v.domain != ir::Domain::real ||
-              measured->max_abs.count(v.name);
+  bool transforms = false;
+  for (size_t i = 0; i < g.nodes.size(); ++i) {
+    const ir::Value& v = g.value(g.nodes[i].outputs.at(0));
+    covered = covered && (g.nodes[i].op == ir::Op::input || v.domain != ir::Domain::real ||
+                          measured->max_abs.count(v.name));
+    transforms = transforms || inference_form.nodes.at(i).op == ir::Op::orthogonal;
   }
-  RealRanges range = covered ? *measured : measure_real_ranges(graph, calibration);
+  RealRanges range = covered      ? *measured
+                     : transforms ? measure_real_ranges(orthogonal_as_linear(inference_form),
+                                                        calibration)
+                                  : measure_real_ranges(inference_form, calibration);
   for (const ir::Inputs& inputs : calibration)
     for (const auto& [name, tensor] : inputs) {
-      const ir::ValueId id = graph.find_value(name);
-      if (id < 0 || graph.value(id).domain != ir::Domain::real) continue;
+      const ir::ValueId id = g.find_value(name);
+      if (id < 0 || g.value(id).domain != ir::Domain::real) continue;
       double& m = range.max_abs[name];
       for (double x : tensor.data) m = std::max(m, std::abs(x));
     }
@@ -70,6 +76,41 @@ std::string fresh_key(const ir::Graph& g, const std::string& base) {
   std::string key = base;
   for (int i = 2; g.params.count(key); ++i) key = base + "." + std::to_string(i);
   return key;
+}
+
+// A key neither `g` nor `source` holds.
+std::string fresh_key(const ir::Graph& g, const ir::Graph& source, const std::string& base) {
+  std::string key = base;
+  for (int i = 2; g.params.count(key) || source.params.count(key); ++i)
+    key = base + "." + std::to_string(i);
+  return key;
+}
+
+// The graph quantize rewrites, without a copy of the float weights it replaces: all of
+// `inference_form` but the weights and biases of its conv2d/linear nodes, which quantize reads
+// from `inference_form` itself (float_param) and replaces by codes.
+ir::Graph without_synaptic_params(const ir::Graph& f) {
+  ir::Graph g;
+  g.model = f.model;
+  g.timesteps = f.timesteps;
+  g.values = f.values;
+  g.nodes = f.nodes;
+  g.inputs = f.inputs;
+  g.outputs = f.outputs;
+  for (const ir::Node& node : f.nodes)
+    for (const auto& [role, key] : node.params) {
+      const bool replaced = has_integer_weights(node.op) && (role == "weight" || role == "bias");
+      if (!replaced && !g.params.count(key) && f.params.count(key))
+        g.params.emplace(key, f.params.at(key));
+    }
+  return g;
+}
+
+// A float parameter of the graph being quantized: its own (a transform made a linear layer),
+// else the inference form's.
+const ir::Tensor& float_param(const ir::Graph& g, const ir::Graph& source, const std::string& key) {
+  const auto it = g.params.find(key);
+  return it != g.params.end() ? it->second : source.param(key);
 }
 
 // Removes the parameters no node reads any more (the float weights a rewrite replaced).
@@ -155,9 +196,9 @@ int64_t bias_fraction_bits(const ir::Tensor& codes, const ir::Tensor& bias,
 
 // conv2d / linear: per-output-channel weight codes, bias codes in 2^-bias_shift accumulator
 // units (input scale x weight scale) and the integer requantization onto the output grid.
-void quantize_synaptic(ir::Graph& g, ir::Node& node, double s_in, double s_out,
-                       const QuantizeOptions& o) {
-  WeightCodes q = weight_codes(g.param(node.params.at("weight")), o.weight_bits);
+void quantize_synaptic(ir::Graph& g, const ir::Graph& source, ir::Node& node, double s_in,
+                       double s_out, const QuantizeOptions& o) {
+  WeightCodes q = weight_codes(float_param(g, source, node.params.at("weight")), o.weight_bits);
   ir::Tensor codes = std::move(q.codes);
   const std::vector<double>& scale = q.scale;
   const auto channels = static_cast<int64_t>(scale.size());
@@ -167,19 +208,19 @@ void quantize_synaptic(ir::Graph& g, ir::Node& node, double s_in, double s_out,
     ratio[c] = unit[c] / s_out;
   }
   if (node.params.count("bias")) {
-    const ir::Tensor& b = g.param(node.params.at("bias"));
+    const ir::Tensor& b = float_param(g, source, node.params.at("bias"));
     const int64_t f = bias_fraction_bits(codes, b, unit, o.membrane_bits);
     ir::Tensor bias_codes = ir::make_tensor(b.shape, 0.0, ir::DType::i64);
     for (int64_t c = 0; c < channels; ++c)
       bias_codes.data[static_cast<size_t>(c)] = static_cast<double>(round_half_even(
           std::ldexp(b.data[static_cast<size_t>(c)] / unit[static_cast<size_t>(c)],
                      static_cast<int>(f))));
-    const std::string key = fresh_key(g, node.name + ".fixed.bias");
+    const std::string key = fresh_key(g, source, node.name + ".fixed.bias");
     g.params[key] = std::move(bias_codes);
     node.params["bias"] = key;
     node.attrs.set("bias_shift", f);
   }
-  const std::string key = fresh_key(g, node.name + ".fixed.weight");
+  const std::string key = fresh_key(g, source, node.name + ".fixed.weight");
   g.params[key] = std::move(codes);
   node.params["weight"] = key;
   int64_t multiplier = 0, shift = 0;
@@ -224,17 +265,18 @@ void quantize_multispike(ir::Node& node, double s_in) {
 
 }  // namespace
 
-ir::Graph quantize(ir::Graph inference_form, const QuantizeOptions& o,
+ir::Graph quantize(const ir::Graph& inference_form, const QuantizeOptions& o,
                    const std::vector<ir::Inputs>& calibration, const RealRanges* measured) {
   check_weight_bits(o.weight_bits);
-  ir::Graph g = orthogonal_as_linear(std::move(inference_form));
+  ir::Graph g = orthogonal_as_linear(without_synaptic_params(inference_form));
   if (o.membrane_bits < 8 || o.membrane_bits > 32)
     throw ir::Error("membrane_bits " + std::to_string(o.membrane_bits) +
                     " is out of range; use 8 to 32 (the hardware's membranes are 24 bits)");
   if (calibration.empty())
     throw ir::Error("quantize needs at least one calibration observation to choose the grids of "
                     "real values; pass frontend::calibration_inputs(...)");
-  const std::map<std::string, double> range = real_ranges(g, calibration, measured).max_abs;
+  const std::map<std::string, double> range =
+      real_ranges(g, inference_form, calibration, measured).max_abs;
   std::map<ir::ValueId, double> real;  // out_scale of every real value
   for (ir::ValueId id = 0; id < static_cast<ir::ValueId>(g.values.size()); ++id)
     if (g.value(id).domain == ir::Domain::real) {
@@ -253,7 +295,7 @@ ir::Graph quantize(ir::Graph inference_form, const QuantizeOptions& o,
     switch (ir::op_info(node.op).fixed_point.value) {
       case ir::FixedPointForm::integer_conv2d:
       case ir::FixedPointForm::integer_linear:
-        quantize_synaptic(g, node, s_in, real_out ? real.at(out) : 1.0, o);
+        quantize_synaptic(g, inference_form, node, s_in, real_out ? real.at(out) : 1.0, o);
         break;
       case ir::FixedPointForm::integer_lif: quantize_lif(node, s_in); break;
       case ir::FixedPointForm::integer_multispike: quantize_multispike(node, s_in); break;

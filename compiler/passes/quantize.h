@@ -27,8 +27,9 @@ struct QuantizeOptions {
 // out_scale = 2^ceil(log2(2 max|v| / (2^(membrane_bits-1) - 1))), one bit of headroom. Weights
 // of conv2d/linear become codes round_half_even(w / s[c]) with s[c] = max|w[c]| /
 // (2^(weight_bits-1) - 1) per output channel. The result runs in the same interpreter (nodes
-// carry `fixed_point`). Throws ir::Error for an unsupported bit width, an empty calibration set,
-// or a graph the interpreter cannot run on it.
+// carry `fixed_point`). `inference_form` is read, not copied: the float weights and biases the
+// codes replace are never duplicated. Throws ir::Error for an unsupported bit width, an empty
+// calibration set, or a graph the interpreter cannot run on it.
 // Symmetric per-output-channel codes of a conv2d/linear weight (axis 0 = output channel):
 // scale[c] = max|w[c]| / (2^(bits-1) - 1) (1 for an all-zero channel), code = round_half_even(
 // w / scale[c]) stored as i8 (bits <= 8) or i32.
@@ -42,7 +43,7 @@ WeightCodes weight_codes(const ir::Tensor& weight, int weight_bits);
 // weight rounding of quantize alone, to tell its share of the error from the integer arithmetic's.
 ir::Graph round_weights(ir::Graph inference_form, int weight_bits);
 
-ir::Graph quantize(ir::Graph inference_form, const QuantizeOptions& options,
+ir::Graph quantize(const ir::Graph& inference_form, const QuantizeOptions& options,
                    const std::vector<ir::Inputs>& calibration,
                    const RealRanges* measured = nullptr);
 
