@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
 #include <set>
 #include <string>
 
 #include "ir/error.h"
 #include "compiler/passes/orthogonal_as_linear.h"
 #include "ir/kernels/fixed_point.h"
+#include "ir/kernels/parallel.h"
 #include "ir/op_registry.h"
 #include "ir/verifier.h"
 
@@ -195,45 +197,63 @@ int64_t bias_fraction_bits(const ir::Tensor& codes, const ir::Tensor& bias,
 }
 
 // conv2d / linear: per-output-channel weight codes, bias codes in 2^-bias_shift accumulator
-// units (input scale x weight scale) and the integer requantization onto the output grid.
-void quantize_synaptic(ir::Graph& g, const ir::Graph& source, ir::Node& node, double s_in,
-                       double s_out, const QuantizeOptions& o) {
-  WeightCodes q = weight_codes(float_param(g, source, node.params.at("weight")), o.weight_bits);
-  ir::Tensor codes = std::move(q.codes);
-  const std::vector<double>& scale = q.scale;
+// units (input scale x weight scale) and the integer requantization onto the output grid. Made
+// from the node's float tensors alone, so the nodes' codes can be made side by side.
+struct SynapticCodes {
+  WeightCodes weight;
+  std::optional<ir::Tensor> bias;  // bias codes, when the node has a bias
+  int64_t bias_shift = 0;
+  std::vector<int64_t> multipliers;
+  int64_t shift = 0;
+};
+
+SynapticCodes synaptic_codes(const ir::Tensor& w, const ir::Tensor* b, double s_in, double s_out,
+                             const QuantizeOptions& o) {
+  SynapticCodes out;
+  out.weight = weight_codes(w, o.weight_bits);
+  const std::vector<double>& scale = out.weight.scale;
   const auto channels = static_cast<int64_t>(scale.size());
   std::vector<double> ratio(scale.size()), unit(scale.size());
   for (size_t c = 0; c < scale.size(); ++c) {
     unit[c] = s_in * scale[c];
     ratio[c] = unit[c] / s_out;
   }
-  if (node.params.count("bias")) {
-    const ir::Tensor& b = float_param(g, source, node.params.at("bias"));
-    const int64_t f = bias_fraction_bits(codes, b, unit, o.membrane_bits);
-    ir::Tensor bias_codes = ir::make_tensor(b.shape, 0.0, ir::DType::i64);
+  if (b) {
+    const int64_t f = bias_fraction_bits(out.weight.codes, *b, unit, o.membrane_bits);
+    ir::Tensor bias_codes = ir::make_tensor(b->shape, 0.0, ir::DType::i64);
     for (int64_t c = 0; c < channels; ++c)
       bias_codes.data[static_cast<size_t>(c)] = static_cast<double>(round_half_even(
-          std::ldexp(b.data[static_cast<size_t>(c)] / unit[static_cast<size_t>(c)],
+          std::ldexp(b->data[static_cast<size_t>(c)] / unit[static_cast<size_t>(c)],
                      static_cast<int>(f))));
+    out.bias = std::move(bias_codes);
+    out.bias_shift = f;
+  }
+  int64_t multiplier = 0;
+  const double max_ratio = ratio.empty() ? 0.0 : *std::max_element(ratio.begin(), ratio.end());
+  ir::kernels::requant_factor(max_ratio, multiplier, out.shift);  // one shift, all channels fit
+  out.multipliers.resize(ratio.size());
+  for (size_t c = 0; c < ratio.size(); ++c)
+    out.multipliers[c] = round_half_even(std::ldexp(ratio[c], static_cast<int>(out.shift)));
+  return out;
+}
+
+// Stores the codes in `g` under fresh keys and sets the node's fixed-point attributes.
+void set_synaptic(ir::Graph& g, const ir::Graph& source, ir::Node& node, double s_in,
+                  SynapticCodes q, const QuantizeOptions& o) {
+  if (q.bias) {
     const std::string key = fresh_key(g, source, node.name + ".fixed.bias");
-    g.params[key] = std::move(bias_codes);
+    g.params[key] = std::move(*q.bias);
     node.params["bias"] = key;
-    node.attrs.set("bias_shift", f);
+    node.attrs.set("bias_shift", q.bias_shift);
   }
   const std::string key = fresh_key(g, source, node.name + ".fixed.weight");
-  g.params[key] = std::move(codes);
+  g.params[key] = std::move(q.weight.codes);
   node.params["weight"] = key;
-  int64_t multiplier = 0, shift = 0;
-  const double max_ratio = ratio.empty() ? 0.0 : *std::max_element(ratio.begin(), ratio.end());
-  ir::kernels::requant_factor(max_ratio, multiplier, shift);  // one shift, all channels fit
-  std::vector<int64_t> multipliers(ratio.size());
-  for (size_t c = 0; c < ratio.size(); ++c)
-    multipliers[c] = round_half_even(std::ldexp(ratio[c], static_cast<int>(shift)));
   node.attrs.set("input_scale", s_in);
   node.attrs.set("weight_bits", int64_t{o.weight_bits});
-  node.attrs.set("weight_scale", scale);
-  node.attrs.set("requant_multiplier", multipliers);
-  node.attrs.set("requant_shift", shift);
+  node.attrs.set("weight_scale", std::move(q.weight.scale));
+  node.attrs.set("requant_multiplier", std::move(q.multipliers));
+  node.attrs.set("requant_shift", q.shift);
 }
 
 // lif: the membrane counts codes of gain x input scale; fire at the smallest code whose real
@@ -283,6 +303,29 @@ ir::Graph quantize(const ir::Graph& inference_form, const QuantizeOptions& o,
       auto it = range.find(g.value(id).name);
       real[id] = grid_of(it == range.end() ? 0.0 : it->second, o.membrane_bits);
     }
+  // The conv2d/linear codes first, the nodes side by side (each node's codes are its own task).
+  std::vector<size_t> synaptic;
+  double weights = 0;
+  for (size_t i = 0; i < g.nodes.size(); ++i)
+    if (has_integer_weights(g.nodes[i].op) && !g.nodes[i].inputs.empty()) {
+      synaptic.push_back(i);
+      weights += static_cast<double>(
+          float_param(g, inference_form, g.nodes[i].params.at("weight")).numel());
+    }
+  std::vector<SynapticCodes> codes(synaptic.size());
+  ir::kernels::parallel_tasks(
+      static_cast<int64_t>(synaptic.size()), weights, ir::kernels::parallel_workers(),
+      [&](int64_t task, int) {
+        const ir::Node& node = g.nodes[synaptic[static_cast<size_t>(task)]];
+        const ir::ValueId out = node.outputs.at(0);
+        const double s_out = g.value(out).domain == ir::Domain::real ? real.at(out) : 1.0;
+        const auto bias = node.params.find("bias");
+        codes[static_cast<size_t>(task)] = synaptic_codes(
+            float_param(g, inference_form, node.params.at("weight")),
+            bias == node.params.end() ? nullptr : &float_param(g, inference_form, bias->second),
+            code_scale(g, node.inputs[0], real), s_out, o);
+      });
+  size_t next_synaptic = 0;
   for (ir::Node& node : g.nodes) {
     const ir::ValueId out = node.outputs.at(0);
     const bool real_out = g.value(out).domain == ir::Domain::real;
@@ -295,7 +338,7 @@ ir::Graph quantize(const ir::Graph& inference_form, const QuantizeOptions& o,
     switch (ir::op_info(node.op).fixed_point.value) {
       case ir::FixedPointForm::integer_conv2d:
       case ir::FixedPointForm::integer_linear:
-        quantize_synaptic(g, inference_form, node, s_in, real_out ? real.at(out) : 1.0, o);
+        set_synaptic(g, inference_form, node, s_in, std::move(codes.at(next_synaptic++)), o);
         break;
       case ir::FixedPointForm::integer_lif: quantize_lif(node, s_in); break;
       case ir::FixedPointForm::integer_multispike: quantize_multispike(node, s_in); break;
