@@ -170,8 +170,18 @@ void run_compile(CompileArgs a) {
   const auto write_start = std::chrono::steady_clock::now();
   if (m.binary.empty()) ir::write_file_atomically(a.output, ir::print(m.fixed));
   else ir::write_file_atomically(a.output, m.binary);
-  nlohmann::json stage_s = nlohmann::json::object();  // wall seconds per stage
-  for (const driver::StageTime& t : m.times) stage_s[t.stage] = t.seconds;
+  // Per stage: wall seconds, CPU seconds, the seconds of its verification, and the peak
+  // resident memory when it ended.
+  nlohmann::json stage_s = nlohmann::json::object();
+  nlohmann::json stage_cpu_s = nlohmann::json::object();
+  nlohmann::json stage_verify_s = nlohmann::json::object();
+  nlohmann::json stage_peak_mib = nlohmann::json::object();
+  for (const driver::StageTime& t : m.times) {
+    stage_s[t.stage] = t.seconds;
+    stage_cpu_s[t.stage] = t.cpu_seconds;
+    stage_verify_s[t.stage] = t.verify_seconds;
+    stage_peak_mib[t.stage] = t.peak_memory_mib;
+  }
   stage_s["write"] =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - write_start).count();
 
@@ -212,6 +222,10 @@ void run_compile(CompileArgs a) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   facts["compile_s"] = seconds;
   facts["stage_s"] = stage_s;
+  facts["stage_cpu_s"] = stage_cpu_s;
+  facts["stage_verify_s"] = stage_verify_s;
+  facts["stage_peak_mib"] = stage_peak_mib;
+  facts["compile_cpu_s"] = driver::process_cpu_seconds();
   facts["peak_memory_mib"] = peak_memory_mib();
   fmt::print("\nwrote the {} to {}{} ({:.1f} s, peak memory {:.0f} MiB)\n",
              m.binary.empty() ? "fixed-point graph" : "binary", a.output,

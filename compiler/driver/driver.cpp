@@ -60,13 +60,14 @@ class Stages {
            const char* what, const std::function<void()>& check,
            const std::function<std::string()>& dump = {}) {
     if (options_.before_stage) options_.before_stage(stage);
-    const auto start = std::chrono::steady_clock::now();
+    const StageClock clock(stage);
     body();
     if (options_.after_stage) options_.after_stage(stage, output);
+    const auto verify_start = std::chrono::steady_clock::now();
     verified(stage, what, check);
-    if (times_ != nullptr)
-      times_->push_back(
-          {stage, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()});
+    const double verify_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - verify_start).count();
+    if (times_ != nullptr) times_->push_back(clock.stop(verify_s));
     if (options_.dump_after == stage)
       ir::write_file_atomically(options_.dump_path, dump ? dump() : dump_text(output));
   }
@@ -222,12 +223,14 @@ Compilation compile(const CompileOptions& o) {
 
   // The calibration observations: the passes measure attention orders on them, quantization
   // calibrates on them, traffic is profiled on the first.
+  const StageClock calibration_clock("calibration");
   CalibrationSet calibration = calibration_set(c.config, o.calibration);
   c.calibration_sources = std::move(calibration.sources);
   std::vector<ir::Inputs> observations;
   for (const ir::Inputs& in : calibration.inputs)
     observations.push_back(ir::select_inputs(c.model, in));
   c.calibration = std::move(calibration.inputs);
+  c.times.push_back(calibration_clock.stop());
   for (const passes::Pass& pass : passes::pipeline_passes()) {
     passes::PassReport report;
     stages.run(pass.name, [&] {
@@ -249,21 +252,21 @@ Compilation compile(const CompileOptions& o) {
         runtime::check_fixed_point_attributes(c.fixed);
       });
   if (o.report_count > 0) {
-    const auto start = std::chrono::steady_clock::now();
+    const StageClock clock("quantization_report");
     passes::ReportOptions options;
     options.baseline_weight_bits = o.report_baselines ? c.weight_bits : 0;
     c.report = passes::report_quantization(
         c.model, c.fixed, evaluation_inputs(c.config, c.model, o.report_count), options);
-    c.times.push_back({"quantization_report",
-                       std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
-                           .count()});
+    c.times.push_back(clock.stop());
   }
   if (stop("quantize")) return c;
   c.model = ir::Graph();  // the mapping stages read the fixed-point form only: free the float one
 
+  const StageClock traffic_clock("traffic");
   const mapping::TrafficProfile traffic =
       o.mapping.uniform_traffic ? mapping::uniform_traffic(c.fixed)
                                 : mapping::profile_traffic(c.fixed, {c.calibration.front()});
+  c.times.push_back(traffic_clock.stop());
   if (o.max_latency_us > 0 && o.stop_after == "codegen") {
     fewest_chips_within(stages, c, o, traffic);
     c.last_stage = "codegen";

@@ -26,6 +26,7 @@
 #include <utility>
 #include <vector>
 
+#include "compiler/driver/stage_clock.h"
 #include "compiler/frontend/model_config.h"
 #include "compiler/mapping/map_model.h"
 #include "compiler/passes/pipeline.h"
@@ -95,11 +96,6 @@ struct CompileOptions {
   std::function<void(const std::string& stage, StageOutput& output)> after_stage;
 };
 
-struct StageTime {
-  std::string stage;  // a stage name, or "quantization_report"
-  double seconds = 0;
-};
-
 struct Compilation {
   frontend::ModelConfig config;
   runtime::HardwareProfile hw;            // the profile that set the widths
@@ -118,7 +114,9 @@ struct Compilation {
   std::string binary;                     // after codegen
   std::string last_stage;                 // the last stage that ran
   std::vector<std::pair<int32_t, double>> latency_search;  // --max-latency: (chips, us) tried
-  std::vector<StageTime> times;           // wall seconds, in the order run
+  // In the order run: every stage, and "calibration" (the observations), "traffic" (the traffic
+  // profile the partition weighs, one fixed-point interpreter run) and "quantization_report".
+  std::vector<StageTime> times;
 };
 
 // Runs the stages from "frontend" to options.stop_after, verifying each stage's output and

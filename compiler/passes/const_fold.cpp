@@ -50,10 +50,9 @@ ir::Graph const_fold(ir::Graph graph, ir::Precision precision) {
   }
   if (boundary.empty()) return graph;
 
-  // The input-independent part alone, with the boundary as its outputs, needs no inputs.
-  ir::Graph part = graph;
-  part.outputs = boundary;
-  const ir::Graph independent = without_nodes(part, free);
+  // The input-independent part alone, with the boundary as its outputs, needs no inputs (and
+  // only the parameters its nodes read).
+  const ir::Graph independent = subgraph(graph, free, boundary);
   ir::RunOptions options;
   options.precision = precision;
   const ir::RunResult result = ir::run(independent, {}, options);
@@ -97,7 +96,7 @@ ir::Graph const_fold(ir::Graph graph, ir::Precision precision) {
   for (size_t i = 0; i < graph.nodes.size(); ++i)
     for (const auto& [role, key] : graph.nodes[i].params)
       (keep[i] ? kept_keys : dropped_keys).insert(key);
-  ir::Graph out = without_nodes(graph, keep);
+  ir::Graph out = without_nodes(std::move(graph), keep);
   for (const std::string& key : dropped_keys)
     if (!kept_keys.count(key)) out.params.erase(key);
   return out;

@@ -31,7 +31,7 @@ ir::Graph cse(ir::Graph graph) {
     replace_uses(graph, out, it->second);
     keep[i] = false;
   }
-  return without_nodes(graph, keep);
+  return without_nodes(std::move(graph), keep);
 }
 
 }  // namespace passes

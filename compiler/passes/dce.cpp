@@ -21,7 +21,7 @@ ir::Graph dce(ir::Graph graph) {
     keep[i] = true;
     for (ir::ValueId in : node.inputs) live_value.at(static_cast<size_t>(in)) = true;
   }
-  ir::Graph out = without_nodes(graph, keep);
+  ir::Graph out = without_nodes(std::move(graph), keep);
   std::set<std::string> read;
   for (const ir::Node& node : out.nodes)
     for (const auto& [role, key] : node.params) read.insert(key);

@@ -119,8 +119,8 @@ ir::Graph fold_batchnorm(ir::Graph graph) {
       flat.name = name;
     }
   }
-  apply_param_writes(graph, writes, ".fold_batchnorm");
-  graph = without_nodes(graph, keep);
+  apply_param_writes(graph, std::move(writes), ".fold_batchnorm");
+  graph = without_nodes(std::move(graph), keep);
   prune_unused_params(graph);
   return graph;
 }

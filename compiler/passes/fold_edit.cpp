@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <map>
 #include <set>
+#include <utility>
 
 #include "ir/error.h"
 
@@ -50,7 +51,7 @@ std::map<std::string, std::set<std::pair<int32_t, std::string>>> references(
 
 }  // namespace
 
-void apply_param_writes(ir::Graph& graph, const std::vector<ParamWrite>& writes,
+void apply_param_writes(ir::Graph& graph, std::vector<ParamWrite> writes,
                         const std::string& suffix) {
   // Who referenced what before any write: a key is replaced in place only when all of its
   // readers get the new contents.
@@ -58,18 +59,18 @@ void apply_param_writes(ir::Graph& graph, const std::vector<ParamWrite>& writes,
   // Equal writes to one key (the two SVE views share their weights, so their folds agree) become
   // one write for all their nodes.
   std::vector<ParamWrite> merged;
-  for (const ParamWrite& w : writes) {
+  for (ParamWrite& w : writes) {
     auto same = std::find_if(merged.begin(), merged.end(), [&w](const ParamWrite& m) {
       return m.base_key == w.base_key && m.role == w.role && m.value.shape == w.value.shape &&
              m.value.dtype == w.value.dtype && m.value.data == w.value.data;
     });
     if (same == merged.end())
-      merged.push_back(w);
+      merged.push_back(std::move(w));
     else
       same->nodes.insert(same->nodes.end(), w.nodes.begin(), w.nodes.end());
   }
   std::set<std::string> written;
-  for (const ParamWrite& w : merged) {
+  for (ParamWrite& w : merged) {
     std::set<std::pair<int32_t, std::string>> targets;
     for (int32_t n : w.nodes) targets.insert({n, w.role});
     auto it = refs.find(w.base_key);
@@ -82,7 +83,7 @@ void apply_param_writes(ir::Graph& graph, const std::vector<ParamWrite>& writes,
       for (int k = 2; graph.params.count(key) || refs.count(key); ++k)
         key = w.base_key + suffix + std::to_string(k);
     }
-    graph.params[key] = w.value;
+    graph.params[key] = std::move(w.value);
     written.insert(key);
     for (int32_t n : w.nodes) graph.nodes.at(static_cast<size_t>(n)).params[w.role] = key;
   }

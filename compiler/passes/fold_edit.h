@@ -35,9 +35,10 @@ struct ParamWrite {
   ir::Tensor value;
 };
 
-// Applies `writes` in order; writes of equal contents to one base key are merged first. Compute every value before applying: a write may replace a tensor
-// another fold reads.
-void apply_param_writes(ir::Graph& graph, const std::vector<ParamWrite>& writes,
+// Applies `writes` in order; writes of equal contents to one base key are merged first. Compute
+// every value before applying: a write may replace a tensor another fold reads. The values are
+// moved into the graph (pass the writes with std::move: no copy of a folded weight is made).
+void apply_param_writes(ir::Graph& graph, std::vector<ParamWrite> writes,
                         const std::string& suffix);
 
 // Deletes the parameters no node references any more.

@@ -51,8 +51,8 @@ ir::Graph fold_gamma(ir::Graph graph) {
     keep[i] = false;
   }
   for (const auto& [producer, value] : adoptions) adopt_output(graph, producer, value);
-  apply_param_writes(graph, writes, ".fold_gamma");
-  graph = without_nodes(graph, keep);
+  apply_param_writes(graph, std::move(writes), ".fold_gamma");
+  graph = without_nodes(std::move(graph), keep);
   prune_unused_params(graph);
   return graph;
 }

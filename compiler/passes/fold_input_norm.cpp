@@ -60,8 +60,8 @@ ir::Graph fold_input_norm(ir::Graph graph) {
     conv.inputs[0] = graph.nodes[static_cast<size_t>(graph.value(conv.inputs[0]).producer_node)].inputs[0];
     conv.attrs.set("pad_value", std::move(pad));
   }
-  apply_param_writes(graph, writes, ".fold_input_norm");
-  graph = without_nodes(graph, keep);
+  apply_param_writes(graph, std::move(writes), ".fold_input_norm");
+  graph = without_nodes(std::move(graph), keep);
   prune_unused_params(graph);
   return graph;
 }

@@ -127,7 +127,7 @@ ir::Graph fold_orthogonal(ir::Graph graph) {
       keep[static_cast<size_t>(*f.after)] = false;
     }
   }
-  apply_param_writes(graph, writes, ".fold_orthogonal");
+  apply_param_writes(graph, std::move(writes), ".fold_orthogonal");
   // Orthogonals whose every reader absorbed them go.
   const auto now_read = readers_of(graph);
   for (const Fold& f : folds) {
@@ -138,7 +138,7 @@ ir::Graph fold_orthogonal(ir::Graph graph) {
         std::find(graph.outputs.begin(), graph.outputs.end(), v) == graph.outputs.end())
       keep[static_cast<size_t>(*f.before)] = false;
   }
-  graph = without_nodes(graph, keep);
+  graph = without_nodes(std::move(graph), keep);
   prune_unused_params(graph);
   return graph;
 }

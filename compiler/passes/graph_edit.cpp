@@ -22,14 +22,17 @@ std::vector<int> use_counts(const ir::Graph& graph) {
   return uses;
 }
 
-ir::Graph without_nodes(const ir::Graph& graph, const std::vector<bool>& keep_node) {
+namespace {
+
+// The kept nodes and their values of `graph`, renumbered, with `outputs` mapped; no parameters.
+ir::Graph kept_structure(const ir::Graph& graph, const std::vector<bool>& keep_node,
+                         const std::vector<ir::ValueId>& outputs) {
   if (keep_node.size() != graph.nodes.size())
     throw ir::Error("without_nodes: " + std::to_string(keep_node.size()) + " flags for " +
                     std::to_string(graph.nodes.size()) + " nodes; give one flag per node");
   ir::Graph out;
   out.model = graph.model;
   out.timesteps = graph.timesteps;
-  out.params = graph.params;
   std::vector<ir::ValueId> renumbered(graph.values.size(), -1);
   for (size_t i = 0; i < graph.values.size(); ++i) {
     const ir::Value& v = graph.values[i];
@@ -54,7 +57,32 @@ ir::Graph without_nodes(const ir::Graph& graph, const std::vector<bool>& keep_no
     for (ir::ValueId& o : node.outputs) o = map(o, "node '" + node.name + "'");
     out.add_node(std::move(node));  // also lists input nodes' outputs as graph inputs
   }
-  for (ir::ValueId o : graph.outputs) out.outputs.push_back(map(o, "the graph's outputs"));
+  for (ir::ValueId o : outputs) out.outputs.push_back(map(o, "the graph's outputs"));
+  return out;
+}
+
+}  // namespace
+
+ir::Graph without_nodes(const ir::Graph& graph, const std::vector<bool>& keep_node) {
+  ir::Graph out = kept_structure(graph, keep_node, graph.outputs);
+  out.params = graph.params;
+  return out;
+}
+
+ir::Graph without_nodes(ir::Graph&& graph, const std::vector<bool>& keep_node) {
+  ir::Graph out = kept_structure(graph, keep_node, graph.outputs);
+  out.params = std::move(graph.params);
+  return out;
+}
+
+ir::Graph subgraph(const ir::Graph& graph, const std::vector<bool>& keep_node,
+                   const std::vector<ir::ValueId>& outputs) {
+  ir::Graph out = kept_structure(graph, keep_node, outputs);
+  for (const ir::Node& node : out.nodes)
+    for (const auto& [role, key] : node.params) {
+      auto it = graph.params.find(key);
+      if (it != graph.params.end()) out.params.emplace(key, it->second);
+    }
   return out;
 }
 

@@ -18,5 +18,14 @@ std::vector<int> use_counts(const ir::Graph& graph);
 // the values they produce (renumbered, order kept) and all parameters. Throws ir::Error naming
 // the value when a kept node or a graph output reads a value of a removed node.
 ir::Graph without_nodes(const ir::Graph& graph, const std::vector<bool>& keep_node);
+// The same, taking the parameters over from `graph` instead of copying them (a pass rewriting
+// its own graph: no second copy of the weights is ever alive).
+ir::Graph without_nodes(ir::Graph&& graph, const std::vector<bool>& keep_node);
+
+// The nodes whose flag in `keep_node` is set, with `outputs` as the graph's outputs and only the
+// parameters those nodes reference (copied): a part of `graph` to run on its own. The same
+// errors as without_nodes.
+ir::Graph subgraph(const ir::Graph& graph, const std::vector<bool>& keep_node,
+                   const std::vector<ir::ValueId>& outputs);
 
 }  // namespace passes
