@@ -246,7 +246,11 @@ Compilation compile(const CompileOptions& o) {
         passes::QuantizeOptions options;
         options.weight_bits = c.weight_bits;
         options.membrane_bits = c.membrane_bits;
-        c.fixed = passes::quantize(c.model, options, c.calibration);
+        // The float form is read again only by the quantization report and by a caller that
+        // stops here; otherwise quantize takes it over (no second copy of the weights).
+        const bool float_form_read = o.report_count > 0 || o.stop_after == "quantize";
+        c.fixed = float_form_read ? passes::quantize(c.model, options, c.calibration)
+                                  : passes::quantize(std::move(c.model), options, c.calibration);
       }, {&c.fixed, nullptr, nullptr}, "graph", [&] {
         verify_graph(c.fixed);
         runtime::check_fixed_point_attributes(c.fixed);
