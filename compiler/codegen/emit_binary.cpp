@@ -56,15 +56,8 @@ std::string flatbuffer_bytes(const ir::Graph& graph, const runtime::HardwareProf
   return std::string(reinterpret_cast<const char*>(builder.GetBufferPointer()), builder.GetSize());
 }
 
-}  // namespace
-
-std::string emit_binary(const ir::Graph& graph, const runtime::HardwareProfile& profile,
-                        const mapping::CoreMap& map) {
-  try {
-    check_inputs(graph, profile, map);
-  } catch (const ir::Error& e) {
-    throw ir::Error(std::string("cannot emit the binary: ") + e.what());
-  }
+std::string emit(const ir::Graph& graph, const runtime::HardwareProfile& profile,
+                 const mapping::CoreMap& map) {
   const uint64_t bound = flatbuffer_bytes_bound(graph, profile, map);
   if (bound > runtime::kMaxFlatbufferBytes)
     throw ir::Error("cannot emit the binary: its flatbuffer part (graph, map and routes, tensors "
@@ -100,6 +93,29 @@ std::string emit_binary(const ir::Graph& graph, const runtime::HardwareProfile& 
   std::memcpy(file.data(), head.data(), head.size());
   std::memcpy(file.data() + runtime::kHeaderBytes, fb.data(), fb.size());
   return file;
+}
+
+}  // namespace
+
+std::string emit_binary(const ir::Graph& graph, const runtime::HardwareProfile& profile,
+                        const mapping::CoreMap& map) {
+  try {
+    check_inputs(graph, profile, map);
+  } catch (const ir::Error& e) {
+    throw ir::Error(std::string("cannot emit the binary: ") + e.what());
+  }
+  return emit(graph, profile, map);
+}
+
+std::string emit_checked_binary(const ir::Graph& graph, const runtime::HardwareProfile& profile,
+                                const mapping::CoreMap& map) {
+  try {
+    runtime::check_graph_references(graph);
+    runtime::check_hardware_profile(profile);
+  } catch (const ir::Error& e) {
+    throw ir::Error(std::string("cannot emit the binary: ") + e.what());
+  }
+  return emit(graph, profile, map);
 }
 
 void write_binary(const std::string& path, const ir::Graph& graph,

@@ -22,6 +22,17 @@ namespace codegen {
 std::string emit_binary(const ir::Graph& fixed_graph, const runtime::HardwareProfile& profile,
                         const mapping::CoreMap& map);
 
+// emit_binary for a caller that has checked the graph (ir::verify,
+// runtime::check_fixed_point_attributes) and the map (runtime::check_core_map) itself and changed
+// neither since. The compile driver's codegen stage calls it: its quantize and route stages
+// verified exactly these, and the loader checks the emitted binary again, so a compile verifies
+// its graph and its map once each before the loader does instead of twice. The cheap checks stay:
+// the graph's references (runtime::check_graph_references, no element read) and the profile
+// (runtime::check_hardware_profile).
+std::string emit_checked_binary(const ir::Graph& fixed_graph,
+                                const runtime::HardwareProfile& profile,
+                                const mapping::CoreMap& map);
+
 // emit_binary written to `path` atomically (ir/atomic_file.h): the file appears whole or
 // not at all. Throws ir::Error naming the file when it cannot be written.
 void write_binary(const std::string& path, const ir::Graph& fixed_graph,

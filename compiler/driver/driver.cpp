@@ -77,10 +77,12 @@ class Stages {
   std::vector<StageTime>* times_;
 };
 
-// place, route and codegen, or up to `last` when it is place or route.
+// place, route and codegen, or up to `last` when it is place or route. `release`, when given,
+// is emptied once codegen has emitted the binary (it is `fixed`, which the binary now holds):
+// the loader's check then never has both copies of the weights beside the binary.
 Mapped map_stages(Stages& stages, const ir::Graph& fixed, const runtime::HardwareProfile& hw,
                   mapping::CoreMap map, const mapping::MappingOptions& options,
-                  const std::string& last) {
+                  const std::string& last, ir::Graph* release = nullptr) {
   Mapped out;
   out.map = std::move(map);
   mapping::CoreMap& m = out.map;
@@ -97,11 +99,24 @@ Mapped map_stages(Stages& stages, const ir::Graph& fixed, const runtime::Hardwar
                mapping::require_design_rules(m, hw);
              });
   if (last == "route") return out;
-  stages.run("codegen", [&] { out.binary = codegen::emit_binary(fixed, hw, m); },
+  // The graph was verified by quantize (or the loader) and the map by route, neither changed
+  // since: the emitter need not verify them again; the loader checks what it wrote.
+  stages.run("codegen",
+             [&] {
+               out.binary = codegen::emit_checked_binary(fixed, hw, m);
+               if (release != nullptr) *release = ir::Graph();
+             },
              {nullptr, nullptr, &out.binary}, "binary",
              [&] { loaded = runtime::load_program_bytes(out.binary, "the emitted binary"); },
              [&] { return binary_dump_text(out.binary, loaded); });
   return out;
+}
+
+// compile's place, route and codegen: the fixed-point graph is emptied once the binary holds it.
+Mapped place_route_codegen_releasing(Compilation& c, const CompileOptions& options) {
+  Stages stages(options, &c.times);
+  return map_stages(stages, c.fixed, c.hw, std::move(c.map), options.mapping, options.stop_after,
+                    &c.fixed);
 }
 
 void partition_stage(Stages& stages, Compilation& c, const mapping::MappingOptions& mapping,
@@ -278,7 +293,7 @@ Compilation compile(const CompileOptions& o) {
   }
   partition_stage(stages, c, o.mapping, traffic);
   if (stop("partition")) return c;
-  Mapped mapped = place_route_codegen(c.fixed, c.hw, std::move(c.map), o, &c.times);
+  Mapped mapped = place_route_codegen_releasing(c, o);
   c.map = std::move(mapped.map);
   c.binary = std::move(mapped.binary);
   c.last_stage = o.stop_after;

@@ -107,7 +107,9 @@ struct Compilation {
   // start, which read only the fixed-point form.
   ir::Graph model;
   std::vector<passes::PassReport> passes;
-  ir::Graph fixed;                        // after quantize
+  // After quantize; emptied once codegen has emitted the binary, which holds it
+  // (runtime::load_program_bytes(binary).graph gives it back), except under --max-latency.
+  ir::Graph fixed;
   std::optional<passes::QuantizationReport> report;
   mapping::CoreMap map;                   // after partition, then placed and routed
   mapping::PartitionSummary partition;    // the partition's budget, folds and predicted step
@@ -130,6 +132,8 @@ Compilation compile(const CompileOptions& options);
 // routes are replaced): the placed and routed map and the binary, each stage verified and
 // dumped as compile does, up to options.stop_after when that is place or route (the options of
 // the stages before partition and max_latency_us do not apply). Appends to `times` when given.
+// `fixed` is a graph the quantize stage or the loader has verified: codegen does not verify it
+// again before emitting (the loader checks the binary it emits).
 struct Mapped {
   mapping::CoreMap map;
   std::string binary;
