@@ -2,7 +2,13 @@
 // [--json PATH]`: one model lowered and partitioned once (or taken from a compiled binary, whose
 // fixed-point graph, profile, partition and traffic are reused), placed and routed with each
 // strategy, each binary simulated on the same observation; one table to choose the strategy by.
+// The functional simulation (values, event counts, each slice's work) depends on the graph, the
+// partition, the profile and which slices exchange partial results, never on placement or
+// routes: it runs once and every strategy's binary gets its own timing, counts and energy from it
+// (sim::report_chunk, what sim::simulate reports for one chunk).
 #include <chrono>
+#include <optional>
+#include <vector>
 
 #include <fmt/core.h>
 
@@ -13,6 +19,7 @@
 #include "ir/error.h"
 #include "runtime/hardware_profile.h"
 #include "runtime/program.h"
+#include "sim/functional_exchange.h"
 #include "sim/simulator.h"
 #include "tools/command.h"
 #include "tools/lowering.h"
@@ -108,6 +115,8 @@ void run_compare(CompareArgs a) {
                "compile s"});
   nlohmann::json rows = nlohmann::json::array();
   std::vector<double> paper;
+  std::optional<sim::FunctionalResult> functional;  // of the first strategy's binary
+  std::vector<bool> functional_exchanging;          // its slices that exchange
   for (size_t i = 0; i < a.strategies.size(); ++i) {
     const std::string& strategy = a.strategies[i];
     progress.update("mapping and simulating: " + strategy, static_cast<long long>(i),
@@ -122,11 +131,22 @@ void run_compare(CompareArgs a) {
     const mapping::CoreMap& map = mapped.map;
     const double compile_s = seconds_since(compile_start) + shared_s;
     // Simulate the binary as the loader read it back, as a user's run would, not the compiler's
-    // objects.
+    // objects. Every strategy maps the same partition; the functional results are made again
+    // only if the slices that exchange differ (they depend on nothing else placement changes).
     sim::SimOptions sim_options;
     sim_options.network_model = a.noc;
-    const sim::SimResult r = sim::simulate(mapped.program, inputs, sim_options);
-    const sim::ChunkReport& c = r.first_chunk;
+    const std::vector<bool> exchanging = sim::exchanging_slices(mapped.program.map);
+    if (!functional || exchanging != functional_exchanging) {
+      progress.update("simulating (functional): " + strategy, static_cast<long long>(i),
+                      static_cast<long long>(a.strategies.size()));
+      functional = sim::execute(mapped.program, inputs);
+      functional_exchanging = exchanging;
+    }
+    progress.update("simulating (timing): " + strategy, static_cast<long long>(i),
+                    static_cast<long long>(a.strategies.size()));
+    const std::vector<bool> every_layer(mapped.program.map.layers.size(), true);
+    const sim::ChunkReport c = sim::report_chunk(
+        mapped.program, sim::dataflow_of(mapped.program), *functional, every_layer, sim_options);
     const sim::EventCounts& e = c.counters.total;
     const double hardware_mj = c.hardware_energy.total_pj() * 1e-9;
     const double paper_mj = c.paper_energy.total_pj() * 1e-9;
