@@ -60,13 +60,14 @@ class Stages {
            const char* what, const std::function<void()>& check,
            const std::function<std::string()>& dump = {}) {
     if (options_.before_stage) options_.before_stage(stage);
-    const auto start = std::chrono::steady_clock::now();
+    const StageClock clock(stage);
     body();
     if (options_.after_stage) options_.after_stage(stage, output);
+    const auto verify_start = std::chrono::steady_clock::now();
     verified(stage, what, check);
-    if (times_ != nullptr)
-      times_->push_back(
-          {stage, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()});
+    const double verify_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - verify_start).count();
+    if (times_ != nullptr) times_->push_back(clock.stop(verify_s));
     if (options_.dump_after == stage)
       ir::write_file_atomically(options_.dump_path, dump ? dump() : dump_text(output));
   }
@@ -76,10 +77,12 @@ class Stages {
   std::vector<StageTime>* times_;
 };
 
-// place, route and codegen, or up to `last` when it is place or route.
+// place, route and codegen, or up to `last` when it is place or route. `release`, when given,
+// is emptied once codegen has emitted the binary (it is `fixed`, which the binary now holds):
+// the loader's check then never has both copies of the weights beside the binary.
 Mapped map_stages(Stages& stages, const ir::Graph& fixed, const runtime::HardwareProfile& hw,
                   mapping::CoreMap map, const mapping::MappingOptions& options,
-                  const std::string& last) {
+                  const std::string& last, ir::Graph* release = nullptr) {
   Mapped out;
   out.map = std::move(map);
   mapping::CoreMap& m = out.map;
@@ -96,11 +99,24 @@ Mapped map_stages(Stages& stages, const ir::Graph& fixed, const runtime::Hardwar
                mapping::require_design_rules(m, hw);
              });
   if (last == "route") return out;
-  stages.run("codegen", [&] { out.binary = codegen::emit_binary(fixed, hw, m); },
+  // The graph was verified by quantize (or the loader) and the map by route, neither changed
+  // since: the emitter need not verify them again; the loader checks what it wrote.
+  stages.run("codegen",
+             [&] {
+               out.binary = codegen::emit_checked_binary(fixed, hw, m);
+               if (release != nullptr) *release = ir::Graph();
+             },
              {nullptr, nullptr, &out.binary}, "binary",
              [&] { loaded = runtime::load_program_bytes(out.binary, "the emitted binary"); },
              [&] { return binary_dump_text(out.binary, loaded); });
   return out;
+}
+
+// compile's place, route and codegen: the fixed-point graph is emptied once the binary holds it.
+Mapped place_route_codegen_releasing(Compilation& c, const CompileOptions& options) {
+  Stages stages(options, &c.times);
+  return map_stages(stages, c.fixed, c.hw, std::move(c.map), options.mapping, options.stop_after,
+                    &c.fixed);
 }
 
 void partition_stage(Stages& stages, Compilation& c, const mapping::MappingOptions& mapping,
@@ -222,12 +238,14 @@ Compilation compile(const CompileOptions& o) {
 
   // The calibration observations: the passes measure attention orders on them, quantization
   // calibrates on them, traffic is profiled on the first.
+  const StageClock calibration_clock("calibration");
   CalibrationSet calibration = calibration_set(c.config, o.calibration);
   c.calibration_sources = std::move(calibration.sources);
   std::vector<ir::Inputs> observations;
   for (const ir::Inputs& in : calibration.inputs)
     observations.push_back(ir::select_inputs(c.model, in));
   c.calibration = std::move(calibration.inputs);
+  c.times.push_back(calibration_clock.stop());
   // The real values' ranges reassociate_attention's float runs record, for quantize to reuse.
   passes::RealRanges ranges;
   for (const passes::Pass& pass : passes::pipeline_passes()) {
@@ -251,21 +269,21 @@ Compilation compile(const CompileOptions& o) {
         runtime::check_fixed_point_attributes(c.fixed);
       });
   if (o.report_count > 0) {
-    const auto start = std::chrono::steady_clock::now();
+    const StageClock clock("quantization_report");
     passes::ReportOptions options;
     options.baseline_weight_bits = o.report_baselines ? c.weight_bits : 0;
     c.report = passes::report_quantization(
         c.model, c.fixed, evaluation_inputs(c.config, c.model, o.report_count), options);
-    c.times.push_back({"quantization_report",
-                       std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
-                           .count()});
+    c.times.push_back(clock.stop());
   }
   if (stop("quantize")) return c;
   c.model = ir::Graph();  // the mapping stages read the fixed-point form only: free the float one
 
+  const StageClock traffic_clock("traffic");
   const mapping::TrafficProfile traffic =
       o.mapping.uniform_traffic ? mapping::uniform_traffic(c.fixed)
                                 : mapping::profile_traffic(c.fixed, {c.calibration.front()});
+  c.times.push_back(traffic_clock.stop());
   if (o.max_latency_us > 0 && o.stop_after == "codegen") {
     fewest_chips_within(stages, c, o, traffic);
     c.last_stage = "codegen";
@@ -273,7 +291,7 @@ Compilation compile(const CompileOptions& o) {
   }
   partition_stage(stages, c, o.mapping, traffic);
   if (stop("partition")) return c;
-  Mapped mapped = place_route_codegen(c.fixed, c.hw, std::move(c.map), o, &c.times);
+  Mapped mapped = place_route_codegen_releasing(c, o);
   c.map = std::move(mapped.map);
   c.binary = std::move(mapped.binary);
   c.last_stage = o.stop_after;

@@ -26,6 +26,7 @@
 #include <utility>
 #include <vector>
 
+#include "compiler/driver/stage_clock.h"
 #include "compiler/frontend/model_config.h"
 #include "compiler/mapping/map_model.h"
 #include "compiler/passes/pipeline.h"
@@ -95,11 +96,6 @@ struct CompileOptions {
   std::function<void(const std::string& stage, StageOutput& output)> after_stage;
 };
 
-struct StageTime {
-  std::string stage;  // a stage name, or "quantization_report"
-  double seconds = 0;
-};
-
 struct Compilation {
   frontend::ModelConfig config;
   runtime::HardwareProfile hw;            // the profile that set the widths
@@ -111,14 +107,18 @@ struct Compilation {
   // start, which read only the fixed-point form.
   ir::Graph model;
   std::vector<passes::PassReport> passes;
-  ir::Graph fixed;                        // after quantize
+  // After quantize; emptied once codegen has emitted the binary, which holds it
+  // (runtime::load_program_bytes(binary).graph gives it back), except under --max-latency.
+  ir::Graph fixed;
   std::optional<passes::QuantizationReport> report;
   mapping::CoreMap map;                   // after partition, then placed and routed
   mapping::PartitionSummary partition;    // the partition's budget, folds and predicted step
   std::string binary;                     // after codegen
   std::string last_stage;                 // the last stage that ran
   std::vector<std::pair<int32_t, double>> latency_search;  // --max-latency: (chips, us) tried
-  std::vector<StageTime> times;           // wall seconds, in the order run
+  // In the order run: every stage, and "calibration" (the observations), "traffic" (the traffic
+  // profile the partition weighs, one fixed-point interpreter run) and "quantization_report".
+  std::vector<StageTime> times;
 };
 
 // Runs the stages from "frontend" to options.stop_after, verifying each stage's output and
@@ -132,6 +132,8 @@ Compilation compile(const CompileOptions& options);
 // routes are replaced): the placed and routed map and the binary, each stage verified and
 // dumped as compile does, up to options.stop_after when that is place or route (the options of
 // the stages before partition and max_latency_us do not apply). Appends to `times` when given.
+// `fixed` is a graph the quantize stage or the loader has verified: codegen does not verify it
+// again before emitting (the loader checks the binary it emits).
 struct Mapped {
   mapping::CoreMap map;
   std::string binary;
