@@ -136,6 +136,8 @@ set_source_files_properties(
   PROPERTIES COMPILE_DEFINITIONS
   "NEUROTILE_SOURCE_DIR=\"${CMAKE_SOURCE_DIR}\";NEUROTILE_MODELS_FROM_BIN=\"${install_models_from_bin}\"")
 
+add_subdirectory(bench)
+
 if(NEUROTILE_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -83,3 +83,15 @@ add_test(NAME installed_cli_runs_outside_the_build_tree
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tools/install_test.sh ${CMAKE_COMMAND}
                  ${CMAKE_BINARY_DIR} ${PROJECT_VERSION})
 set_tests_properties(installed_cli_runs_outside_the_build_tree PROPERTIES TIMEOUT 600)
+
+# The micro-benchmarks of bench/ each run once, only to prove they run (no timing is checked),
+# and bench/run.sh --quick on the tiny model prints every step and column.
+add_test(NAME bench_micro_benchmarks_each_run_once
+         COMMAND $<TARGET_FILE:neurotile_bench> --benchmark_min_time=0.0001)
+add_test(NAME bench_run_quick_prints_every_step_and_column
+         COMMAND ${NEUROTILE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/bench/run_quick_test.py
+                 ${CMAKE_SOURCE_DIR}/bench/run.sh ${CMAKE_BINARY_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/bench-run-quick)
+set_tests_properties(bench_micro_benchmarks_each_run_once
+                     bench_run_quick_prints_every_step_and_column
+                     PROPERTIES LABELS bench TIMEOUT 600)

@@ -9,6 +9,7 @@ packages=(
   libflatbuffers-dev flatbuffers-compiler libmetis-dev libzip-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-numpy python3-torch
+  libopenblas0-pthread  # an optimised BLAS for python3-torch (Debian's default is the reference one)
   chromium  # the view test renders its SVG headless
 )
 
