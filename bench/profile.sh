@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Profiles each step of bench/run.sh and prints the top symbols by self time per step, as
-# Markdown tables to paste into docs/performance.md (bench/README.md).
+# Markdown tables to paste into docs/performance.md (bench/README.md); names longer than 110
+# characters are cut (perf report -i WORK/STEP.perf gives them whole).
 #
 #   bench/profile.sh [options] [BUILD] [WORK]
 #     BUILD          the build folder holding neurotile (default: build)
@@ -41,7 +42,7 @@ done
 [ ${#positional[@]} -ge 2 ] && work=${positional[1]}
 [[ "$top" =~ ^[1-9][0-9]*$ ]] || { echo "profile.sh: --top must be a positive count, not '$top'" >&2; exit 2; }
 
-nt=$(cd "$build" 2>/dev/null && pwd)/neurotile
+nt=$(cd "$build" 2>/dev/null && pwd || true)/neurotile
 [ -x "$nt" ] || { echo "profile.sh: no neurotile in '$build': build it first" >&2; exit 2; }
 if [ -z "$tool" ]; then
   if command -v perf > /dev/null && perf --version > /dev/null 2>&1; then tool=perf
@@ -121,6 +122,7 @@ for s in "${step_list[@]}"; do
     perf report -i "$data" --no-children -g none --sort symbol --stdio 2> /dev/null |
       awk -v top="$top" '/^#/ || NF == 0 || n >= top { next }
         { pct = $1; sub(/^[^]]*\] /, ""); sub(/([ \t]+-)*[ \t]*$/, ""); gsub(/\|/, "\\|")
+          if (length($0) > 110) $0 = substr($0, 1, 107) "..."
           printf "| %s | `%s` |\n", pct, $0; n++ }'
   else
     data="$work/$s.callgrind"
@@ -132,6 +134,7 @@ for s in "${step_list[@]}"; do
         match($0, /\( *[0-9.]+%\)/) { pct = substr($0, RSTART + 1, RLENGTH - 2); sub(/^ +/, "", pct)
           line = substr($0, RSTART + RLENGTH); sub(/^ +/, "", line); sub(/^[^:]*:/, "", line)
           sub(/ \[[^]]*\]$/, "", line); gsub(/\|/, "\\|", line)
+          if (length(line) > 110) line = substr(line, 1, 107) "..."
           printf "| %s | `%s` |\n", pct, line; n++ }'
   fi
 done

@@ -44,7 +44,7 @@ done
 [ ${#positional[@]} -ge 2 ] && work=${positional[1]}
 [[ "$repeat" =~ ^[1-9][0-9]*$ ]] || { echo "run.sh: --repeat must be a positive count, not '$repeat'" >&2; exit 2; }
 
-nt=$(cd "$build" 2>/dev/null && pwd)/neurotile
+nt=$(cd "$build" 2>/dev/null && pwd || true)/neurotile
 if [ ! -x "$nt" ]; then
   echo "run.sh: no neurotile in '$build': build it first (cmake --build $build --target neurotile)" >&2
   exit 2

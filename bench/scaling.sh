@@ -33,7 +33,7 @@ done
 [ ${#positional[@]} -le 2 ] || { echo "scaling.sh: give at most BUILD and WORK" >&2; usage; }
 [ ${#positional[@]} -ge 1 ] && build=${positional[0]}
 [ ${#positional[@]} -ge 2 ] && work=${positional[1]}
-nt=$(cd "$build" 2>/dev/null && pwd)/neurotile
+nt=$(cd "$build" 2>/dev/null && pwd || true)/neurotile
 [ -x "$nt" ] || { echo "scaling.sh: no neurotile in '$build': build it first" >&2; exit 2; }
 [ -x /usr/bin/time ] || { echo "scaling.sh: needs /usr/bin/time (Debian package 'time')" >&2; exit 2; }
 IFS=',' read -r -a model_list <<< "$models"
