@@ -67,6 +67,13 @@ if(DEBIAN_PYTHON)
   set_tests_properties(torch_cross_check_libero_f64 torch_cross_check_libero_f32_teacher_forced
                        PROPERTIES LABELS heavy TIMEOUT 1200)
   set_tests_properties(torch_twin_unittests PROPERTIES TIMEOUT 600)
+  # One BLAS thread per test (OpenBLAS, tools/setup.sh): `ctest -j2` already runs two tests on the
+  # two cores, and a twin's numbers then do not depend on the machine's core count.
+  set_tests_properties(torch_twin_unittests torch_cross_check_tiny_f64_seed1
+                       torch_cross_check_tiny_f64_seed2 torch_cross_check_tiny_f64_seed3
+                       torch_cross_check_tiny_f32_teacher_forced torch_cross_check_libero_f64
+                       torch_cross_check_libero_f32_teacher_forced
+                       PROPERTIES ENVIRONMENT OPENBLAS_NUM_THREADS=1)
 endif()
 
 # The layering of docs/architecture.md on this source tree, and the check itself failing on fake

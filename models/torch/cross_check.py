@@ -20,10 +20,12 @@ import subprocess
 import sys
 import tempfile
 
-import numpy as np
-import torch
-
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import blas_pinning  # noqa: E402,F401  (before torch: the BLAS's threads and kernels)
+
+import numpy as np  # noqa: E402
+import torch  # noqa: E402
+
 from safetensors_io import read_safetensors, write_safetensors  # noqa: E402
 from spike_vla import build_model  # noqa: E402
 
