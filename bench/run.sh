@@ -6,7 +6,8 @@
 #
 #   bench/run.sh [options] [BUILD] [WORK]
 #     BUILD          the build folder holding neurotile (default: build)
-#     WORK           where checkpoints, binaries and JSON go (default: a new folder under /tmp)
+#     WORK           where checkpoints, binaries and JSON go (default: a new folder under /tmp);
+#                    a training-form checkpoint already there is used again
 #     --quick        the tiny model instead of libero, no demo: checks the script in seconds
 #     --model M      the model of every step (default libero)
 #     --no-demo      skip `neurotile demo` (minutes on libero)
@@ -20,7 +21,7 @@
 # missed.
 set -euo pipefail
 
-usage() { sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+usage() { sed -n '2,21p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 
 build=build work="" model=libero demo=1 ctest=0 repeat=3 lock="" json=""
 positional=()
@@ -98,9 +99,12 @@ ckpt="$work/$model.safetensors"
 training="$work/$model-training.safetensors"
 
 step "init-checkpoint" 20 - "$nt" init-checkpoint --model "$model" --seed 0 -o "$ckpt"
-echo "run.sh: (not a row) the training-form checkpoint" >&2
-measure "init-checkpoint-training" "$nt" init-checkpoint --model "$model" --seed 0 \
-  --sie-form training -o "$training"
+# The training-form checkpoint is an input, not a row: one WORK already holds is used again.
+if [ ! -f "$training" ]; then
+  echo "run.sh: (not a row) the training-form checkpoint" >&2
+  measure "init-checkpoint-training" "$nt" init-checkpoint --model "$model" --seed 0 \
+    --sie-form training -o "$training"
+fi
 step "compile" 30 2560 "$nt" compile "$ckpt" --report-count 0 -o "$work/$model.ntb" \
   --json "$work/compile.json"
 step "compile-training-form" 40 - "$nt" compile "$training" --report-count 0 \
