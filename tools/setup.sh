@@ -10,6 +10,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-numpy python3-torch
   libopenblas0-pthread  # an optimised BLAS for python3-torch (Debian's default is the reference one)
+  libblas3  # the reference BLAS, which the torch twin's msign keeps (models/torch/reference_blas.py)
   chromium  # the view test renders its SVG headless
 )
 

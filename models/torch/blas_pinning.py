@@ -1,14 +1,12 @@
 """Pins the BLAS under torch before torch loads it, so the twin computes the same numbers run after
 run, whatever the core count and whichever BLAS Debian selects (tools/setup.sh installs OpenBLAS).
 
-OpenBLAS picks its kernels by CPU at run time and splits products over threads; both change the
-rounding of float32 products. msign (neurons.py) runs in float32, and the float64 cross-checks
-compare the twin with neurotile's interpreter to 1e-9 relative: on the tiny model that holds with
-the reference BLAS and with OpenBLAS's kernels without fused multiply-adds (both 1.4e-15 at seed
-1), not with its FMA kernels (9.2e-7 on sie.z_text, 2026-12-20), and a product's bytes change
-with the thread count. So: one thread, and a kernel without FMA (Sandybridge's AVX kernels where
-the CPU has AVX, else Nehalem's SSE ones). Variables already set are left alone; the reference
-BLAS ignores them.
+OpenBLAS picks its kernels by CPU at run time and splits products over threads, and both change
+how a product rounds: a 1000 x 777 x 513 float32 product's bytes differ between one and two
+threads (2026-12-20). So: one thread, and one kernel on every CPU with AVX (Sandybridge's; it
+uses no fused multiply-adds), Nehalem's SSE kernel on the others. msign does not depend on this:
+its products run on the reference BLAS (reference_blas.py). Variables already set are left
+alone; the reference BLAS ignores them.
 
 Import this module before numpy and torch: the BLAS reads the variables when it loads.
 """

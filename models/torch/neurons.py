@@ -5,6 +5,8 @@ backward passes are surrogates so the twin can be trained.
 """
 import torch
 
+import reference_blas
+
 
 class _HeavisideSigmoidSurrogate(torch.autograd.Function):
     """s = (x >= 0) forward; the gradient of sigmoid(4x) backward (SpikingJelly's default)."""
@@ -115,11 +117,15 @@ def msign(G, steps=5, eps=1e-7):
     squeeze = X.dim() == 2
     if squeeze:
         X = X.unsqueeze(0)
+    # Without a gradient the products run on the reference BLAS, which rounds as neurotile's
+    # interpreter does (reference_blas.py); a trained H~ needs autograd's.
+    reference = reference_blas.available() and not (torch.is_grad_enabled() and X.requires_grad)
+    mm = reference_blas.matmul if reference else torch.matmul
     X = X / (X.norm(dim=(-2, -1), keepdim=True) + eps)
     for _ in range(steps):
-        A = X @ X.transpose(-2, -1)
-        B = b * A + c * (A @ A)
-        X = a * X + B @ X
+        A = mm(X, X.transpose(-2, -1))
+        B = b * A + c * mm(A, A)
+        X = a * X + mm(B, X)
     return X.squeeze(0) if squeeze else X
 
 
