@@ -67,6 +67,13 @@ if(DEBIAN_PYTHON)
   set_tests_properties(torch_cross_check_libero_f64 torch_cross_check_libero_f32_teacher_forced
                        PROPERTIES LABELS heavy TIMEOUT 1200)
   set_tests_properties(torch_twin_unittests PROPERTIES TIMEOUT 600)
+  # One BLAS thread per test (OpenBLAS, tools/setup.sh): `ctest -j2` already runs two tests on the
+  # two cores, and a twin's numbers then do not depend on the machine's core count.
+  set_tests_properties(torch_twin_unittests torch_cross_check_tiny_f64_seed1
+                       torch_cross_check_tiny_f64_seed2 torch_cross_check_tiny_f64_seed3
+                       torch_cross_check_tiny_f32_teacher_forced torch_cross_check_libero_f64
+                       torch_cross_check_libero_f32_teacher_forced
+                       PROPERTIES ENVIRONMENT OPENBLAS_NUM_THREADS=1)
 endif()
 
 # The layering of docs/architecture.md on this source tree, and the check itself failing on fake
@@ -83,3 +90,15 @@ add_test(NAME installed_cli_runs_outside_the_build_tree
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tools/install_test.sh ${CMAKE_COMMAND}
                  ${CMAKE_BINARY_DIR} ${PROJECT_VERSION})
 set_tests_properties(installed_cli_runs_outside_the_build_tree PROPERTIES TIMEOUT 600)
+
+# The micro-benchmarks of bench/ each run once, only to prove they run (no timing is checked),
+# and bench/run.sh --quick on the tiny model prints every step and column.
+add_test(NAME bench_micro_benchmarks_each_run_once
+         COMMAND $<TARGET_FILE:neurotile_bench> --benchmark_min_time=0.0001)
+add_test(NAME bench_run_quick_prints_every_step_and_column
+         COMMAND ${NEUROTILE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/bench/run_quick_test.py
+                 ${CMAKE_SOURCE_DIR}/bench/run.sh ${CMAKE_BINARY_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/bench-run-quick)
+set_tests_properties(bench_micro_benchmarks_each_run_once
+                     bench_run_quick_prints_every_step_and_column
+                     PROPERTIES LABELS bench TIMEOUT 600)
