@@ -119,7 +119,8 @@ def msign(G, steps=5, eps=1e-7):
         X = X.unsqueeze(0)
     # Without a gradient the products run on the reference BLAS, which rounds as neurotile's
     # interpreter does (reference_blas.py); a trained H~ needs autograd's.
-    reference = reference_blas.available() and not (torch.is_grad_enabled() and X.requires_grad)
+    reference = (reference_blas.available() and X.device.type == "cpu"
+                 and not (torch.is_grad_enabled() and X.requires_grad))
     mm = reference_blas.matmul if reference else torch.matmul
     X = X / (X.norm(dim=(-2, -1), keepdim=True) + eps)
     for _ in range(steps):
