@@ -2,7 +2,11 @@
 // interpreter computes them: what quantize chooses the grids of real values from
 // (quantize.h). A compile runs the float model once per calibration observation:
 // reassociate_attention's runs record these ranges on their way (reassociate_attention.h) and
-// quantize reuses them; quantize measures them itself only when it is given none.
+// quantize reuses them; quantize measures them itself when it is given no record that covers its
+// graph. The record holds for quantize's graph because the passes after reassociate_attention
+// change no real value (the attention rewrite sums the same integers, dce removes nodes, and
+// orthogonal_as_linear computes the same float64 numbers: docs/ir.md); a pass added after it that
+// changes real values must leave the record empty.
 #pragma once
 
 #include <cstdint>
