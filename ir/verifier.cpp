@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <map>
 #include <set>
 
@@ -16,6 +18,33 @@ namespace ir {
 namespace {
 
 using Problems = std::vector<std::string>;
+
+// Whether x[0..n) are all finite, without a branch per element: the exponent bits of each element
+// plus one exponent step carry into the top bit exactly when the exponent is all ones (an
+// infinity or a NaN), so OR-ing those sums over a block tells whether the block holds one. The
+// loop vectorises; a compile's verification reads every parameter once per stage.
+bool all_finite(const double* x, size_t n) {
+  constexpr uint64_t kExponent = 0x7ff0000000000000ull, kStep = 0x0010000000000000ull;
+  uint64_t carried = 0;
+  for (size_t i = 0; i < n; ++i) {
+    uint64_t bits;
+    std::memcpy(&bits, x + i, sizeof bits);
+    carried |= (bits & kExponent) + kStep;
+  }
+  return (carried >> 63) == 0;
+}
+
+// The index of the first element of `data` that is not finite, or data.size().
+size_t first_non_finite(const std::vector<double>& data) {
+  constexpr size_t kBlock = 4096;
+  for (size_t begin = 0; begin < data.size(); begin += kBlock) {
+    const size_t n = std::min(kBlock, data.size() - begin);
+    if (all_finite(data.data() + begin, n)) continue;
+    for (size_t i = begin; i < begin + n; ++i)
+      if (!std::isfinite(data[i])) return i;
+  }
+  return data.size();
+}
 
 bool valid_id(const Graph& graph, ValueId id) {
   return id >= 0 && static_cast<size_t>(id) < graph.values.size();
@@ -140,6 +169,7 @@ void check_constant(const Graph& graph, const Node& node, Problems& problems) {
   if (key == node.params.end() || !graph.params.count(key->second)) return;
   const Tensor& t = graph.params.at(key->second);
   const Value& out = graph.value(node.outputs[0]);
+  if (out.domain == Domain::real) return;  // any finite element fits (check_params)
   for (size_t i = 0; i < t.data.size(); ++i) {
     const double x = t.data[i];
     const double n = out.domain == Domain::count ? x / out.unit : x;
@@ -218,12 +248,10 @@ void check_params(const Graph& graph, Problems& problems) {
                          std::to_string(t.data.size()) + " elements");
       continue;
     }
-    for (size_t i = 0; i < t.data.size(); ++i)
-      if (!std::isfinite(t.data[i])) {
-        problems.push_back(label + ": element " + std::to_string(i) + " is " +
-                           fmt::format("{}", t.data[i]) + "; parameters must be finite");
-        break;
-      }
+    const size_t i = first_non_finite(t.data);
+    if (i < t.data.size())
+      problems.push_back(label + ": element " + std::to_string(i) + " is " +
+                         fmt::format("{}", t.data[i]) + "; parameters must be finite");
   }
 }
 

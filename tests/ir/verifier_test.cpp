@@ -179,6 +179,29 @@ TEST_F(Verifier, NonFiniteParameterIsNamed) {
   EXPECT_CONTAINS(msg, "element 5 is nan");
 }
 
+TEST_F(Verifier, TheFirstNonFiniteElementOfALargeParameterIsNamed) {
+  // Past the first blocks the check reads at a time, an infinity before a NaN.
+  g.params["table"] = ir::make_tensor({3, 4000}, 0.5);
+  g.params["table"].data[9000] = -std::numeric_limits<double>::infinity();
+  g.params["table"].data[9001] = std::numeric_limits<double>::quiet_NaN();
+  ir::Node table = make_node(Op::constant, "table", {});
+  table.params = {{"value", "table"}};
+  ir::add_op(g, table, "table_out");
+  std::string msg = only_problem();
+  EXPECT_CONTAINS(msg, "parameter 'table'");
+  EXPECT_CONTAINS(msg, "element 9000 is -inf");
+}
+
+TEST_F(Verifier, LargestFiniteParametersPass) {
+  g.params["table"] = ir::make_tensor({5000}, std::numeric_limits<double>::max());
+  g.params["table"].data[4999] = -std::numeric_limits<double>::max();
+  g.params["table"].data[17] = std::numeric_limits<double>::denorm_min();
+  ir::Node table = make_node(Op::constant, "table", {});
+  table.params = {{"value", "table"}};
+  ir::add_op(g, table, "table_out");
+  EXPECT_TRUE(ir::verify_all(g).empty());
+}
+
 TEST_F(Verifier, ParameterWhoseDataDoesNotMatchItsShapeIsNamed) {
   g.params["enc.bias"].data.pop_back();
   EXPECT_CONTAINS(only_problem(), "parameter 'enc.bias' (used by node 1 'enc' (conv2d)): shape [4] "
