@@ -12,6 +12,7 @@
 
 #include <fmt/core.h>
 
+#include "compiler/codegen/emit_binary.h"
 #include "compiler/driver/driver.h"
 #include "compiler/frontend/model_config.h"
 #include "compiler/mapping/placer.h"
@@ -115,6 +116,9 @@ void run_compare(CompareArgs a) {
                "compile s"});
   nlohmann::json rows = nlohmann::json::array();
   std::vector<double> paper;
+  // Every strategy's binary holds the same parameter segments: encoded once.
+  progress.update("encoding the parameters", 0, 0);
+  const codegen::EncodedParameters parameters = codegen::encode_parameters(fixed);
   std::optional<sim::FunctionalResult> functional;  // of the first strategy's binary
   std::vector<bool> functional_exchanging;          // its slices that exchange
   for (size_t i = 0; i < a.strategies.size(); ++i) {
@@ -127,7 +131,7 @@ void run_compare(CompareArgs a) {
     options.mapping.chips = a.chips;
     options.mapping.seed = a.placement_seed;
     const driver::Mapped mapped =
-        driver::place_route_codegen(fixed, hw, subject.partitioned, options);
+        driver::place_route_codegen(fixed, hw, subject.partitioned, options, nullptr, &parameters);
     const mapping::CoreMap& map = mapped.map;
     const double compile_s = seconds_since(compile_start) + shared_s;
     // Simulate the binary as the loader read it back, as a user's run would, not the compiler's

@@ -1,6 +1,8 @@
 #include "compiler/codegen/emit_binary.h"
 
 #include <cstring>
+#include <functional>
+#include <utility>
 
 #include "compiler/codegen/flatbuffer_bound.h"
 #include "compiler/codegen/program_tables.h"
@@ -56,32 +58,42 @@ std::string flatbuffer_bytes(const ir::Graph& graph, const runtime::HardwareProf
   return std::string(reinterpret_cast<const char*>(builder.GetBufferPointer()), builder.GetSize());
 }
 
-std::string emit(const ir::Graph& graph, const runtime::HardwareProfile& profile,
-                 const mapping::CoreMap& map) {
+void check_flatbuffer_bound(const ir::Graph& graph, const runtime::HardwareProfile& profile,
+                            const mapping::CoreMap& map) {
   const uint64_t bound = flatbuffer_bytes_bound(graph, profile, map);
   if (bound > runtime::kMaxFlatbufferBytes)
     throw ir::Error("cannot emit the binary: its flatbuffer part (graph, map and routes, tensors "
                     "excluded) could take up to " + num(bound) + " bytes, more than the 2 GiB "
                     "flatbuffers can address; map onto fewer slices or split the model");
-  std::vector<SegmentPlan> plan;
-  const uint64_t segment_area = plan_segments(graph, plan);
+}
+
+// Encodes every parameter of `graph` at its planned offset from `area` and sets its checksum.
+void encode_segments(const ir::Graph& graph, char* area, std::vector<SegmentPlan>& plan) {
+  size_t index = 0;
+  for (const auto& [key, t] : graph.params) {
+    SegmentPlan& s = plan[index++];
+    char* at = area + s.offset;
+    runtime::encode_elements(t, key, at);
+    s.checksum = runtime::fnv1a64(std::string_view(at, static_cast<size_t>(s.size_bytes)));
+  }
+}
+
+// The binary with the segment area planned by `plan` (offsets relative to the area, `area_size`
+// bytes), which `fill` writes at the pointer it is given and whose checksums it sets.
+std::string emit(const ir::Graph& graph, const runtime::HardwareProfile& profile,
+                 const mapping::CoreMap& map, std::vector<SegmentPlan> plan, uint64_t area_size,
+                 const std::function<void(char*, std::vector<SegmentPlan>&)>& fill) {
   // The flatbuffer's size does not depend on the segment figures (they are fixed-size structs),
   // so a first build with relative offsets tells where the segment area starts.
   const uint64_t fb_size = flatbuffer_bytes(graph, profile, map, plan).size();
   const uint64_t start = runtime::segments_start(fb_size);
-  const uint64_t total = plan.empty() ? runtime::kHeaderBytes + fb_size : start + segment_area;
+  const uint64_t total = plan.empty() ? runtime::kHeaderBytes + fb_size : start + area_size;
   if (total > std::string().max_size() / 2)
     throw ir::Error("cannot emit the binary: it would be " + num(total) +
                     " bytes, more than this platform can hold in memory");
   std::string file(static_cast<size_t>(total), '\0');
-  size_t index = 0;
-  for (const auto& [key, t] : graph.params) {
-    SegmentPlan& s = plan[index++];
-    s.offset += start;
-    char* at = file.data() + s.offset;
-    runtime::encode_elements(t, key, at);
-    s.checksum = runtime::fnv1a64(std::string_view(at, static_cast<size_t>(s.size_bytes)));
-  }
+  if (!plan.empty()) fill(file.data() + start, plan);
+  for (SegmentPlan& s : plan) s.offset += start;
   const std::string fb = flatbuffer_bytes(graph, profile, map, plan);
   if (fb.size() != fb_size)
     throw ir::Error("internal error: the flatbuffer changed size from " + num(fb_size) + " to " +
@@ -93,6 +105,16 @@ std::string emit(const ir::Graph& graph, const runtime::HardwareProfile& profile
   std::memcpy(file.data(), head.data(), head.size());
   std::memcpy(file.data() + runtime::kHeaderBytes, fb.data(), fb.size());
   return file;
+}
+
+// The binary, its parameters encoded straight into the file.
+std::string emit(const ir::Graph& graph, const runtime::HardwareProfile& profile,
+                 const mapping::CoreMap& map) {
+  check_flatbuffer_bound(graph, profile, map);
+  std::vector<SegmentPlan> plan;
+  const uint64_t area_size = plan_segments(graph, plan);
+  return emit(graph, profile, map, std::move(plan), area_size,
+              [&graph](char* area, std::vector<SegmentPlan>& p) { encode_segments(graph, area, p); });
 }
 
 }  // namespace
@@ -107,15 +129,46 @@ std::string emit_binary(const ir::Graph& graph, const runtime::HardwareProfile& 
   return emit(graph, profile, map);
 }
 
-std::string emit_checked_binary(const ir::Graph& graph, const runtime::HardwareProfile& profile,
-                                const mapping::CoreMap& map) {
+namespace {
+
+void check_references_and_profile(const ir::Graph& graph, const runtime::HardwareProfile& profile) {
   try {
     runtime::check_graph_references(graph);
     runtime::check_hardware_profile(profile);
   } catch (const ir::Error& e) {
     throw ir::Error(std::string("cannot emit the binary: ") + e.what());
   }
+}
+
+}  // namespace
+
+std::string emit_checked_binary(const ir::Graph& graph, const runtime::HardwareProfile& profile,
+                                const mapping::CoreMap& map) {
+  check_references_and_profile(graph, profile);
   return emit(graph, profile, map);
+}
+
+EncodedParameters encode_parameters(const ir::Graph& graph) {
+  EncodedParameters out;
+  const uint64_t area_size = plan_segments(graph, out.plan);
+  out.area.assign(static_cast<size_t>(area_size), '\0');
+  encode_segments(graph, out.area.data(), out.plan);
+  return out;
+}
+
+std::string emit_checked_binary(const ir::Graph& graph, const runtime::HardwareProfile& profile,
+                                const mapping::CoreMap& map, const EncodedParameters& parameters) {
+  check_references_and_profile(graph, profile);
+  check_flatbuffer_bound(graph, profile, map);
+  if (parameters.plan.size() != graph.params.size())
+    throw ir::Error("cannot emit the binary: the encoded parameters hold " +
+                    num(parameters.plan.size()) + " segments but the graph has " +
+                    num(graph.params.size()) + " parameters; encode this graph's parameters");
+  return emit(graph, profile, map, parameters.plan, parameters.area.size(),
+              [&parameters](char* area, std::vector<SegmentPlan>& plan) {
+                std::memcpy(area, parameters.area.data(), parameters.area.size());
+                (void)plan;  // the checksums were set when the parameters were encoded
+              });
 }
 
 void write_binary(const std::string& path, const ir::Graph& graph,

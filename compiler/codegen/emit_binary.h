@@ -4,6 +4,9 @@
 #pragma once
 
 #include <string>
+#include <vector>
+
+#include "compiler/codegen/program_tables.h"
 
 #include "ir/graph.h"
 #include "runtime/core_map.h"
@@ -32,6 +35,24 @@ std::string emit_binary(const ir::Graph& fixed_graph, const runtime::HardwarePro
 std::string emit_checked_binary(const ir::Graph& fixed_graph,
                                 const runtime::HardwareProfile& profile,
                                 const mapping::CoreMap& map);
+
+// The parameter segments of a binary of `fixed_graph`, encoded once: each segment's plan
+// (offset from the start of the segment area, size, count, checksum, dtype) and the area's bytes.
+// They do not depend on the profile or the map, so one graph emitted with several maps (compare's
+// strategies) needs them encoded only once. Throws what emit_binary throws for a parameter its
+// dtype cannot hold.
+struct EncodedParameters {
+  std::vector<SegmentPlan> plan;
+  std::string area;
+};
+EncodedParameters encode_parameters(const ir::Graph& fixed_graph);
+
+// emit_checked_binary with the parameters already encoded by encode_parameters(fixed_graph): the
+// same bytes, the segment area copied instead of encoded. ir::Error when `parameters` does not
+// have one segment per parameter of the graph.
+std::string emit_checked_binary(const ir::Graph& fixed_graph,
+                                const runtime::HardwareProfile& profile,
+                                const mapping::CoreMap& map, const EncodedParameters& parameters);
 
 // emit_binary written to `path` atomically (ir/atomic_file.h): the file appears whole or
 // not at all. Throws ir::Error naming the file when it cannot be written.

@@ -82,7 +82,8 @@ class Stages {
 // the loader's check then never has both copies of the weights beside the binary.
 Mapped map_stages(Stages& stages, const ir::Graph& fixed, const runtime::HardwareProfile& hw,
                   mapping::CoreMap map, const mapping::MappingOptions& options,
-                  const std::string& last, ir::Graph* release = nullptr) {
+                  const std::string& last, ir::Graph* release = nullptr,
+                  const codegen::EncodedParameters* parameters = nullptr) {
   Mapped out;
   out.map = std::move(map);
   mapping::CoreMap& m = out.map;
@@ -103,7 +104,9 @@ Mapped map_stages(Stages& stages, const ir::Graph& fixed, const runtime::Hardwar
   // since: the emitter need not verify them again; the loader checks what it wrote.
   stages.run("codegen",
              [&] {
-               out.binary = codegen::emit_checked_binary(fixed, hw, m);
+               out.binary = parameters != nullptr
+                                ? codegen::emit_checked_binary(fixed, hw, m, *parameters)
+                                : codegen::emit_checked_binary(fixed, hw, m);
                if (release != nullptr) *release = ir::Graph();
              },
              {nullptr, nullptr, &out.binary}, "binary",
@@ -302,9 +305,11 @@ Compilation compile(const CompileOptions& o) {
 
 Mapped place_route_codegen(const ir::Graph& fixed, const runtime::HardwareProfile& hw,
                            mapping::CoreMap partitioned, const CompileOptions& options,
-                           std::vector<StageTime>* times) {
+                           std::vector<StageTime>* times,
+                           const codegen::EncodedParameters* parameters) {
   Stages stages(options, times);
-  return map_stages(stages, fixed, hw, std::move(partitioned), options.mapping, options.stop_after);
+  return map_stages(stages, fixed, hw, std::move(partitioned), options.mapping, options.stop_after,
+                    nullptr, parameters);
 }
 
 std::vector<ir::Inputs> evaluation_inputs(const frontend::ModelConfig& config,

@@ -37,6 +37,10 @@
 #include "runtime/hardware_profile.h"
 #include "runtime/program.h"
 
+namespace codegen {
+struct EncodedParameters;
+}
+
 namespace driver {
 
 // Every stage name, in the order compile runs them: "frontend", the float passes by name,
@@ -139,9 +143,13 @@ struct Mapped {
   std::string binary;
   runtime::Program program;  // the binary as the loader reads it back
 };
+// `parameters`, when given, are fixed's parameters encoded once (codegen::encode_parameters):
+// codegen copies them instead of encoding them again (the same bytes), for a caller that emits
+// one graph with several maps.
 Mapped place_route_codegen(const ir::Graph& fixed, const runtime::HardwareProfile& hw,
                            mapping::CoreMap partitioned, const CompileOptions& options,
-                           std::vector<StageTime>* times = nullptr);
+                           std::vector<StageTime>* times = nullptr,
+                           const codegen::EncodedParameters* parameters = nullptr);
 
 // Held-out synthetic observations (a seed no calibration uses) for reports, restricted to
 // `graph`'s inputs.

@@ -2,12 +2,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 
+#include "compiler/codegen/emit_binary.h"
 #include "compiler/frontend/checkpoint.h"
 #include "compiler/frontend/model_config.h"
 #include "compiler/frontend/synthetic_checkpoint.h"
@@ -17,6 +19,7 @@
 #include "compiler/passes/orthogonalize.h"
 #include "ir/error.h"
 #include "ir/printer.h"
+#include "runtime/program.h"
 #include "tests/test_paths.h"
 
 namespace {
@@ -85,6 +88,44 @@ TEST(Driver, RunsEveryStageInOrderAndEndsWithTheBinary) {
   EXPECT_EQ(c.binary.substr(0, 4), "NTBF");
   EXPECT_EQ(c.passes.size(), passes::pipeline_passes().size());
   EXPECT_EQ(c.calibration.size(), 2u);  // the default synthetic calibration
+}
+
+TEST(Driver, TimesEveryStageTheCalibrationAndTheTrafficProfile) {
+  const driver::Compilation c = driver::compile(tiny_options("codegen"));
+  std::vector<std::string> timed;
+  for (const driver::StageTime& t : c.times) {
+    timed.push_back(t.stage);
+    EXPECT_GE(t.seconds, t.verify_seconds) << t.stage;
+    EXPECT_GE(t.cpu_seconds, 0) << t.stage;
+    EXPECT_GT(t.peak_memory_mib, 0) << t.stage;
+  }
+  std::vector<std::string> expected = driver::stage_names();
+  expected.insert(expected.begin() + 1, "calibration");  // after the frontend, before the passes
+  expected.insert(std::find(expected.begin(), expected.end(), "partition"), "traffic");
+  EXPECT_EQ(timed, expected);
+}
+
+TEST(Driver, EmptiesTheFixedPointGraphOnceTheBinaryHoldsIt) {
+  const driver::Compilation c = driver::compile(tiny_options("codegen"));
+  EXPECT_TRUE(c.fixed.nodes.empty());
+  EXPECT_TRUE(c.fixed.params.empty());
+  const driver::Compilation q = driver::compile(tiny_options("quantize"));
+  EXPECT_EQ(ir::print(runtime::load_program_bytes(c.binary, "the compiled binary").graph),
+            ir::print(q.fixed));
+  EXPECT_FALSE(q.model.nodes.empty());  // a caller stopping after quantize still has the float form
+}
+
+TEST(Driver, PreEncodedParametersGiveTheSameBinary) {
+  driver::Compilation c = driver::compile(tiny_options("partition"));
+  driver::CompileOptions o;
+  o.mapping.strategy = "greedy";
+  const driver::Mapped encoded_each_time =
+      driver::place_route_codegen(c.fixed, c.hw, c.map, o);
+  const codegen::EncodedParameters parameters = codegen::encode_parameters(c.fixed);
+  const driver::Mapped encoded_once =
+      driver::place_route_codegen(c.fixed, c.hw, c.map, o, nullptr, &parameters);
+  EXPECT_EQ(encoded_once.binary, encoded_each_time.binary);
+  EXPECT_EQ(encoded_each_time.binary, codegen::emit_binary(c.fixed, c.hw, encoded_each_time.map));
 }
 
 TEST(Driver, NamesTheStageWhoseOutputIsCorrupted) {
