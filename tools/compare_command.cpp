@@ -106,6 +106,9 @@ void run_compare(CompareArgs a) {
   const Subject subject = subject_of(a, progress);
   const ir::Graph& fixed = subject.fixed;
   const runtime::HardwareProfile& hw = subject.hw;
+  // Every strategy's binary holds the same parameter segments: encoded once, a shared cost.
+  progress.update("encoding the parameters", 0, 0);
+  const codegen::EncodedParameters parameters = codegen::encode_parameters(fixed);
   const double shared_s = seconds_since(start);
 
   const input::Observation obs = load_observation_for(a.obs, subject.config);
@@ -116,9 +119,6 @@ void run_compare(CompareArgs a) {
                "compile s"});
   nlohmann::json rows = nlohmann::json::array();
   std::vector<double> paper;
-  // Every strategy's binary holds the same parameter segments: encoded once.
-  progress.update("encoding the parameters", 0, 0);
-  const codegen::EncodedParameters parameters = codegen::encode_parameters(fixed);
   std::optional<sim::FunctionalResult> functional;  // of the first strategy's binary
   std::vector<bool> functional_exchanging;          // its slices that exchange
   for (size_t i = 0; i < a.strategies.size(); ++i) {
