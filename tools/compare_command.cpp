@@ -12,6 +12,7 @@
 
 #include <fmt/core.h>
 
+#include "compiler/codegen/emit_binary.h"
 #include "compiler/driver/driver.h"
 #include "compiler/frontend/model_config.h"
 #include "compiler/mapping/placer.h"
@@ -105,6 +106,9 @@ void run_compare(CompareArgs a) {
   const Subject subject = subject_of(a, progress);
   const ir::Graph& fixed = subject.fixed;
   const runtime::HardwareProfile& hw = subject.hw;
+  // Every strategy's binary holds the same parameter segments: encoded once, a shared cost.
+  progress.update("encoding the parameters", 0, 0);
+  const codegen::EncodedParameters parameters = codegen::encode_parameters(fixed);
   const double shared_s = seconds_since(start);
 
   const input::Observation obs = load_observation_for(a.obs, subject.config);
@@ -127,7 +131,7 @@ void run_compare(CompareArgs a) {
     options.mapping.chips = a.chips;
     options.mapping.seed = a.placement_seed;
     const driver::Mapped mapped =
-        driver::place_route_codegen(fixed, hw, subject.partitioned, options);
+        driver::place_route_codegen(fixed, hw, subject.partitioned, options, nullptr, &parameters);
     const mapping::CoreMap& map = mapped.map;
     const double compile_s = seconds_since(compile_start) + shared_s;
     // Simulate the binary as the loader read it back, as a user's run would, not the compiler's
