@@ -236,7 +236,7 @@ ir::Graph apply_attention_orders(ir::Graph graph, const std::vector<AttentionOrd
   for (size_t i = 0; i < graph.nodes.size(); ++i)
     for (ir::ValueId o : graph.nodes[i].outputs)
       graph.value(o).producer_node = static_cast<int32_t>(i);
-  return without_nodes(graph, keep);
+  return without_nodes(std::move(graph), keep);
 }
 
 std::vector<std::string> attention_order_notes(const std::vector<AttentionOrder>& orders,
