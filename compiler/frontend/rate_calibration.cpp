@@ -5,6 +5,8 @@
 #include <limits>
 #include <optional>
 
+#include "compiler/frontend/neuron_events.h"
+#include "compiler/frontend/routed_product.h"
 #include "ir/cost.h"
 #include "ir/kernels/attention.h"
 #include "ir/kernels/neurons.h"
@@ -260,14 +262,49 @@ Trace value_spikes(const Graph& g, const Plan& plan, ir::Interpreter* r, double 
   return spikes;
 }
 
+// What the bisection evaluates for one plan on one run: the neuron (and, routed, the value
+// neuron and the product S V kept up to date as the value gain moves; routed_product.h).
+struct PlanRun {
+  NeuronAtGain neuron;
+  std::optional<NeuronAtGain> value_neuron;
+  std::optional<RoutedProduct> product;  // absent when S V is not exact: then recomputed whole
+};
+
+std::vector<PlanRun> plan_runs(const Graph& g, const Plan& plan,
+                               const std::vector<ir::Interpreter*>& runs) {
+  std::vector<PlanRun> out;
+  out.reserve(runs.size());  // the products point at these entries' value neurons
+  for (ir::Interpreter* r : runs) {
+    out.push_back({NeuronAtGain(g, g.nodes[static_cast<size_t>(plan.neuron)]), std::nullopt,
+                   std::nullopt});
+    if (!plan.routed) continue;
+    PlanRun& pr = out.back();
+    pr.value_neuron.emplace(g, *plan.v_neuron);
+    pr.product = RoutedProduct::make(g, *plan.sv, r->value(plan.sv->inputs[0]),
+                                     *pr.value_neuron, r->value(plan.v_neuron->inputs[0]),
+                                     plan.v_layout);
+  }
+  return out;
+}
+
 // The neuron's events and capacity at gain `gn` over the runs. Elementwise neurons fire alike
 // on a re-laid-out input, so a routed neuron is measured on S V itself.
 void plan_rate(const Graph& g, const Plan& plan, double gn, std::vector<ir::Interpreter*>& runs,
-               double& events, double& capacity) {
+               std::vector<PlanRun>& state, double& events, double& capacity) {
   const Node& neuron = g.nodes[static_cast<size_t>(plan.neuron)];
-  for (ir::Interpreter* r : runs) {
+  for (size_t i = 0; i < runs.size(); ++i) {
+    ir::Interpreter* r = runs[i];
+    PlanRun& pr = state[i];
     if (!plan.routed) {
-      simulate_neuron(g, neuron, r->value(neuron.inputs[0]), gn, events, capacity);
+      const Trace& input = r->value(neuron.inputs[0]);
+      events += pr.neuron.events(input, gn);
+      capacity += pr.neuron.capacity(input);
+      continue;
+    }
+    if (pr.product) {
+      const Trace& routed = pr.product->at_gain(gn);
+      events += pr.neuron.events(routed, 1.0);
+      capacity += pr.neuron.capacity(routed);
       continue;
     }
     double v_events = 0, v_capacity = 0;
@@ -277,15 +314,16 @@ void plan_rate(const Graph& g, const Plan& plan, double gn, std::vector<ir::Inte
   }
 }
 
-double value_rate_gain(const Graph& g, const std::vector<Plan>& plans, double rate,
-                       std::vector<ir::Interpreter*>& runs) {
+double value_rate_gain(const Plan& plan, double rate,
+                       std::vector<ir::Interpreter*>& runs, const std::vector<PlanRun>& state) {
   return solve_gain(
       [&](double gn) {
         double events = 0, capacity = 0;
-        for (const Plan& p : plans)
-          for (ir::Interpreter* r : runs)
-            simulate_neuron(g, *p.v_neuron, r->value(p.v_neuron->inputs[0]), gn, events,
-                            capacity);
+        for (size_t i = 0; i < runs.size(); ++i) {
+          const Trace& input = runs[i]->value(plan.v_neuron->inputs[0]);
+          events += state[i].value_neuron->events(input, gn);
+          capacity += state[i].value_neuron->capacity(input);
+        }
         return rate_of(events, capacity);
       },
       rate);
@@ -334,12 +372,14 @@ double calibrate_neuron(Graph& g, int32_t index, std::vector<ir::Interpreter*>& 
   const double target = target_rate(g, index);
   // Twin views see different images, and an attention product of three spike populations
   // spreads their rates far apart: the geometric mean of the views' rates meets the target.
+  std::vector<std::vector<PlanRun>> state;
+  for (const Plan& p : plans) state.push_back(plan_runs(g, p, runs));
   double gain = solve_gain(
       [&](double gn) {
         double log_sum = 0;
-        for (const Plan& p : plans) {
+        for (size_t i = 0; i < plans.size(); ++i) {
           double events = 0, capacity = 0;
-          plan_rate(g, p, gn, runs, events, capacity);
+          plan_rate(g, plans[i], gn, runs, state[i], events, capacity);
           log_sum += std::log(std::max(rate_of(events, capacity), 1e-9));
         }
         return std::exp(log_sum / static_cast<double>(plans.size()));
@@ -348,9 +388,9 @@ double calibrate_neuron(Graph& g, int32_t index, std::vector<ir::Interpreter*>& 
   if (plan->routed) {
     // Every view's value population stays within [floor, cap].
     double lo = 0, hi = std::numeric_limits<double>::infinity();
-    for (const Plan& p : plans) {
-      lo = std::max(lo, value_rate_gain(g, {p}, kValueRateFloor, runs));
-      hi = std::min(hi, value_rate_gain(g, {p}, kValueRateCap, runs));
+    for (size_t i = 0; i < plans.size(); ++i) {
+      lo = std::max(lo, value_rate_gain(plans[i], kValueRateFloor, runs, state[i]));
+      hi = std::min(hi, value_rate_gain(plans[i], kValueRateCap, runs, state[i]));
     }
     gain = std::clamp(gain, std::min(lo, hi), hi);
   }

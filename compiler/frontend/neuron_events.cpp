@@ -1,0 +1,140 @@
+#include "compiler/frontend/neuron_events.h"
+
+#include <algorithm>
+
+#include "ir/error.h"
+
+namespace frontend {
+namespace {
+
+// round_half_even(c) for 0 <= c <= 2^51 in the default rounding mode: c + 2^52 lies where the
+// doubles are the integers, so the sum rounds c half to even and subtracting 2^52 is exact. The
+// same number as std::nearbyint(c) (what ir::kernels::multispike rounds with), in two additions
+// the compiler can vectorise.
+constexpr double kRoundShift = 0x1.0p52;
+
+inline double multispike_count(double x, double top) {
+  const double clamped = x < 0.0 ? 0.0 : (x > top ? top : x);
+  return (clamped + kRoundShift) - kRoundShift;
+}
+
+// One LIF step over n neurons on gain · in, as ir::kernels::lif_step charges, fires and resets;
+// writes the spikes when `spikes` is given and returns how many fired.
+template <bool kDecayInput, bool kHardReset>
+double lif_pass(const double* in, int64_t n, double gain, double tau, double v_threshold,
+                double v_reset, double* v, double* spikes) {
+  double fired = 0;
+  for (int64_t i = 0; i < n; ++i) {
+    const double x = gain * in[i];
+    double u = v[i];
+    if constexpr (kDecayInput)
+      u = u + (x - (u - v_reset)) / tau;
+    else
+      u = u - (u - v_reset) / tau + x;
+    const bool fire = u >= v_threshold;
+    const double reset = kHardReset ? v_reset : u - v_threshold;
+    v[i] = fire ? reset : u;
+    fired += fire ? 1.0 : 0.0;
+    if (spikes) spikes[i] = fire ? 1.0 : 0.0;
+  }
+  return fired;
+}
+
+using LifPass = double (*)(const double*, int64_t, double, double, double, double, double*,
+                           double*);
+
+LifPass lif_pass_for(bool decay_input, bool hard_reset) {
+  if (decay_input) return hard_reset ? lif_pass<true, true> : lif_pass<true, false>;
+  return hard_reset ? lif_pass<false, true> : lif_pass<false, false>;
+}
+
+}  // namespace
+
+NeuronAtGain::NeuronAtGain(const ir::Graph& graph, const ir::Node& node)
+    : timesteps_(graph.timesteps) {
+  if (node.op == ir::Op::lif) {
+    lif_ = true;
+    tau_ = node.attrs.get_float("tau");
+    decay_input_ = node.attrs.get_bool("decay_input");
+    v_threshold_ = node.attrs.get_float("v_threshold");
+    hard_reset_ = node.attrs.has("v_reset");
+    v_reset_ = hard_reset_ ? node.attrs.get_float("v_reset") : 0.0;
+  } else if (node.op == ir::Op::multispike) {
+    lif_ = false;
+    D_ = node.attrs.get_int("D");
+    norm_ = node.attrs.get_float("norm", static_cast<double>(D_));
+    if (D_ < 1 || D_ > (int64_t{1} << 51))
+      throw ir::Error("multispike '" + node.name + "' has D " + std::to_string(D_) +
+                      "; the calibration takes 1 <= D <= 2^51");
+  } else {
+    throw ir::Error("node '" + node.name + "' is not a neuron (lif or multispike)");
+  }
+}
+
+int64_t NeuronAtGain::output_steps(const ir::Trace& input) const {
+  return lif_ ? timesteps_ : static_cast<int64_t>(input.steps.size());
+}
+
+double NeuronAtGain::capacity(const ir::Trace& input) const {
+  const auto n = static_cast<double>(ir::numel(input.shape));
+  if (lif_) return n * static_cast<double>(timesteps_);
+  return n * static_cast<double>(D_) * static_cast<double>(input.steps.size());
+}
+
+double NeuronAtGain::events(const ir::Trace& input, double gain) const {
+  const int64_t n = ir::numel(input.shape);
+  double total = 0;
+  if (lif_) {
+    membrane_.assign(static_cast<size_t>(n), v_reset_);
+    const LifPass pass = lif_pass_for(decay_input_, hard_reset_);
+    for (int64_t t = 0; t < timesteps_; ++t)
+      total += pass(input.at(t).data(), n, gain, tau_, v_threshold_, v_reset_, membrane_.data(),
+                    nullptr);
+    return total;
+  }
+  const double top = static_cast<double>(D_);
+  for (const std::vector<double>& step : input.steps) {
+    const double* in = step.data();
+    double sum = 0;  // integer counts: exact in a double below 2^53
+    for (int64_t i = 0; i < n; ++i) {
+      const double count = multispike_count(gain * in[i], top);
+      sum += count > 0.0 ? count : 0.0;  // as the kernel counts: a NaN input adds nothing
+    }
+    total += sum;
+  }
+  return total;
+}
+
+double NeuronAtGain::fire(const ir::Trace& input, double gain,
+                          std::vector<std::vector<double>>& out) const {
+  const int64_t n = ir::numel(input.shape);
+  const auto steps = static_cast<size_t>(output_steps(input));
+  out.resize(steps);
+  double total = 0;
+  if (lif_) {
+    membrane_.assign(static_cast<size_t>(n), v_reset_);
+    const LifPass pass = lif_pass_for(decay_input_, hard_reset_);
+    for (size_t t = 0; t < steps; ++t) {
+      out[t].resize(static_cast<size_t>(n));
+      total += pass(input.at(static_cast<int64_t>(t)).data(), n, gain, tau_, v_threshold_,
+                    v_reset_, membrane_.data(), out[t].data());
+    }
+    return total;
+  }
+  const double top = static_cast<double>(D_);
+  for (size_t t = 0; t < steps; ++t) {
+    const double* in = input.steps[t].data();
+    out[t].resize(static_cast<size_t>(n));
+    double* y = out[t].data();
+    double sum = 0;
+    for (int64_t i = 0; i < n; ++i) {
+      const double count = multispike_count(gain * in[i], top);
+      y[i] = count / norm_;
+      sum += count > 0.0 ? count : 0.0;
+    }
+    total += sum;
+  }
+  return total;
+}
+
+}  // namespace frontend
