@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include <emmintrin.h>  // SSE2, part of every x86-64
+
 #include "ir/error.h"
 
 namespace frontend {
@@ -18,12 +20,40 @@ inline double multispike_count(double x, double top) {
   return (clamped + kRoundShift) - kRoundShift;
 }
 
+// The sum of the counts of gain · in[0, n): the integers ir::kernels::multispike adds (a NaN adds
+// nothing). The sum of integers below 2^53 is exact in any order, so two lanes of SSE2 (the
+// x86-64 baseline, on every such CPU) add them; a plain loop would not vectorise, since the
+// compiler keeps a floating-point sum in its written order.
+double multispike_sum(const double* in, int64_t n, double gain, double top) {
+  const __m128d g = _mm_set1_pd(gain), hi = _mm_set1_pd(top), shift = _mm_set1_pd(kRoundShift);
+  const __m128d zero = _mm_setzero_pd();
+  __m128d acc = zero;
+  int64_t i = 0;
+  for (; i + 2 <= n; i += 2) {
+    const __m128d x = _mm_mul_pd(g, _mm_loadu_pd(in + i));
+    const __m128d above = _mm_cmpgt_pd(x, hi), below = _mm_cmplt_pd(x, zero);
+    // x < 0 ? 0 : (x > top ? top : x), a NaN kept
+    const __m128d clamped =
+        _mm_andnot_pd(below, _mm_or_pd(_mm_and_pd(above, hi), _mm_andnot_pd(above, x)));
+    const __m128d count = _mm_sub_pd(_mm_add_pd(clamped, shift), shift);
+    acc = _mm_add_pd(acc, _mm_and_pd(_mm_cmpgt_pd(count, zero), count));
+  }
+  double lanes[2];
+  _mm_storeu_pd(lanes, acc);
+  double sum = lanes[0] + lanes[1];
+  for (; i < n; ++i) {
+    const double count = multispike_count(gain * in[i], top);
+    sum += count > 0.0 ? count : 0.0;
+  }
+  return sum;
+}
+
 // One LIF step over n neurons on gain · in, as ir::kernels::lif_step charges, fires and resets;
 // writes the spikes when `spikes` is given and returns how many fired.
 template <bool kDecayInput, bool kHardReset>
 double lif_pass(const double* in, int64_t n, double gain, double tau, double v_threshold,
                 double v_reset, double* v, double* spikes) {
-  double fired = 0;
+  int64_t fired = 0;
   for (int64_t i = 0; i < n; ++i) {
     const double x = gain * in[i];
     double u = v[i];
@@ -34,10 +64,10 @@ double lif_pass(const double* in, int64_t n, double gain, double tau, double v_t
     const bool fire = u >= v_threshold;
     const double reset = kHardReset ? v_reset : u - v_threshold;
     v[i] = fire ? reset : u;
-    fired += fire ? 1.0 : 0.0;
+    fired += fire ? 1 : 0;
     if (spikes) spikes[i] = fire ? 1.0 : 0.0;
   }
-  return fired;
+  return static_cast<double>(fired);
 }
 
 using LifPass = double (*)(const double*, int64_t, double, double, double, double, double*,
@@ -94,13 +124,7 @@ double NeuronAtGain::events(const ir::Trace& input, double gain) const {
   }
   const double top = static_cast<double>(D_);
   for (const std::vector<double>& step : input.steps) {
-    const double* in = step.data();
-    double sum = 0;  // integer counts: exact in a double below 2^53
-    for (int64_t i = 0; i < n; ++i) {
-      const double count = multispike_count(gain * in[i], top);
-      sum += count > 0.0 ? count : 0.0;  // as the kernel counts: a NaN input adds nothing
-    }
-    total += sum;
+    total += multispike_sum(step.data(), n, gain, top);
   }
   return total;
 }
