@@ -2,6 +2,9 @@
 
 #include <cmath>
 #include <numeric>
+#include <vector>
+
+#include "ir/kernels/parallel.h"
 
 #include "ir/error.h"
 #include "ir/fnv1a.h"
@@ -19,6 +22,39 @@ double Random::normal() {
   const double u1 = 1.0 - uniform();  // (0, 1]
   const double u2 = uniform();
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+}
+
+
+namespace {
+
+double unit_of(uint64_t bits) { return static_cast<double>(bits >> 11) * 0x1.0p-53; }
+
+// Box-Muller of two engine outputs, as Random::normal computes it.
+double box_muller(uint64_t first, uint64_t second) {
+  const double u1 = 1.0 - unit_of(first);
+  const double u2 = unit_of(second);
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+}
+
+}  // namespace
+
+void Random::fill_normal(double scale, double* out, int64_t n) {
+  constexpr int64_t kChunk = int64_t{1} << 16;  // draws per task
+  std::vector<uint64_t> bits;
+  for (int64_t start = 0; start < n; start += kChunk * 8) {
+    const int64_t count = std::min(kChunk * 8, n - start);
+    bits.resize(static_cast<size_t>(2 * count));
+    for (uint64_t& b : bits) b = engine_();
+    const int64_t tasks = (count + kChunk - 1) / kChunk;
+    // Each transform costs about as much as a few tens of multiply-adds.
+    ir::kernels::parallel_tasks(tasks, 30.0 * static_cast<double>(count),
+                                ir::kernels::parallel_workers(), [&](int64_t task, int) {
+      const int64_t lo = task * kChunk, hi = std::min(count, lo + kChunk);
+      for (int64_t i = lo; i < hi; ++i)
+        out[start + i] = scale * box_muller(bits[static_cast<size_t>(2 * i)],
+                                            bits[static_cast<size_t>(2 * i + 1)]);
+    });
+  }
 }
 
 uint64_t Random::below(uint64_t n) { return n == 0 ? 0 : engine_() % n; }
@@ -101,7 +137,7 @@ ir::Tensor SyntheticParams::make(const std::string& key, const ir::Shape& shape,
     case ParamRole::conv_weight:
     case ParamRole::linear_weight: {
       const double std = 1.0 / std::sqrt(static_cast<double>(fan_in(shape)));
-      fill([&] { return std * random.normal(); });
+      random.fill_normal(std, t.data.data(), static_cast<int64_t>(t.data.size()));
       break;
     }
     case ParamRole::bias: fill([&] { return random.uniform(-0.05, 0.05); }); break;
@@ -112,9 +148,13 @@ ir::Tensor SyntheticParams::make(const std::string& key, const ir::Shape& shape,
     case ParamRole::bn_var: fill([] { return 1.0; }); break;
     case ParamRole::norm_weight: fill([&] { return random.uniform(0.9, 1.1); }); break;
     case ParamRole::norm_bias: break;
-    case ParamRole::embedding: fill([&] { return random.normal(); }); break;
+    case ParamRole::embedding:
+      random.fill_normal(1.0, t.data.data(), static_cast<int64_t>(t.data.size()));
+      break;
     case ParamRole::gamma: fill([&] { return random.uniform(0.2, 0.6); }); break;
-    case ParamRole::action_tokens: fill([&] { return 1.2 * random.normal(); }); break;
+    case ParamRole::action_tokens:
+      random.fill_normal(1.2, t.data.data(), static_cast<int64_t>(t.data.size()));
+      break;
     case ParamRole::orthogonal: {
       if (shape.size() == 2) {
         t = randomized_hadamard(shape[0], random);
