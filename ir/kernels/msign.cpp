@@ -15,15 +15,25 @@ namespace {
 
 using kernels::RowMatrix;
 
+// Output columns per task. Each output element is one product summed over the whole inner
+// dimension whatever the panel (Eigen's depth blocking depends on that dimension only, and every
+// panel but the last is a multiple of its 8-row micro-kernel, as the last is for both widths),
+// so the width changes no number; 64 splits a 768-column product into 12 tasks, which two
+// threads share evenly where 256 left one of them idle a third of the time (3 panels, and for
+// the lower triangle of a symmetric product panels of 768, 512 and 256 rows).
+constexpr int64_t kMsignPanel = 64;
+
+int64_t msign_panels(int64_t n) { return (n + kMsignPanel - 1) / kMsignPanel; }
+
 // out = lhs * rhs, out's column panels computed in parallel.
 void product(const RowMatrix<float>& lhs, const RowMatrix<float>& rhs, RowMatrix<float>& out) {
   const Eigen::Index n = lhs.rows(), cols = rhs.cols();
   out.resize(n, cols);
   const double macs = static_cast<double>(n) * static_cast<double>(lhs.cols() * cols);
   kernels::parallel_tasks(
-      kernels::panel_count(cols), macs, kernels::parallel_workers(), [&](int64_t p, int) {
-        const int64_t c0 = p * kernels::kPanelColumns;
-        const int64_t width = std::min<int64_t>(kernels::kPanelColumns, cols - c0);
+      msign_panels(cols), macs, kernels::parallel_workers(), [&](int64_t p, int) {
+        const int64_t c0 = p * kMsignPanel;
+        const int64_t width = std::min<int64_t>(kMsignPanel, cols - c0);
         out.middleCols(c0, width).noalias() = lhs * rhs.middleCols(c0, width);
       });
 }
@@ -35,9 +45,9 @@ void symmetric_product(const RowMatrix<float>& a, RowMatrix<float>& out) {
   out.resize(n, n);
   const double macs = 0.5 * static_cast<double>(n) * static_cast<double>(n * a.cols());
   kernels::parallel_tasks(
-      kernels::panel_count(n), macs, kernels::parallel_workers(), [&](int64_t p, int) {
-        const int64_t c0 = p * kernels::kPanelColumns;
-        const int64_t width = std::min<int64_t>(kernels::kPanelColumns, n - c0);
+      msign_panels(n), macs, kernels::parallel_workers(), [&](int64_t p, int) {
+        const int64_t c0 = p * kMsignPanel;
+        const int64_t width = std::min<int64_t>(kMsignPanel, n - c0);
         out.block(c0, c0, n - c0, width).noalias() =
             a.middleRows(c0, n - c0) * a.middleRows(c0, width).transpose();
       });
