@@ -9,6 +9,7 @@
 #include "compiler/passes/fold_edit.h"
 #include "compiler/passes/graph_edit.h"
 #include "ir/interpreter.h"
+#include "ir/kernels/parallel.h"
 
 namespace passes {
 namespace {
@@ -96,23 +97,50 @@ ir::Graph fold_orthogonal(ir::Graph graph) {
     if (f.before || f.after) folds.push_back(f);
   }
 
-  std::vector<ParamWrite> writes;
-  for (const Fold& f : folds) {
+  // The folds are independent products (float64, Eigen on one thread each): they run as tasks
+  // over the cores, each computing exactly what it would alone, and are applied in order.
+  // Transforms still needing msign (which splits its own products over the cores) fold serially.
+  bool any_msign = false;
+  for (const Fold& f : folds)
+    for (const std::optional<int32_t>& o : {f.before, f.after})
+      any_msign = any_msign || (o && graph.nodes[static_cast<size_t>(*o)].attrs.get_bool("msign"));
+  struct Folded {
+    std::vector<double> weight, bias;
+  };
+  std::vector<Folded> folded(folds.size());
+  auto fold_one = [&](int64_t i, int) {
+    const Fold& f = folds[static_cast<size_t>(i)];
     const ir::Node& lin = graph.nodes[static_cast<size_t>(f.linear)];
-    const std::string& w_key = lin.params.at("weight");
-    const ir::Tensor& w_tensor = graph.param(w_key);
+    const ir::Tensor& w_tensor = graph.param(lin.params.at("weight"));
     const int64_t out = w_tensor.shape[0], in = w_tensor.shape[1];
     RowMatrix w = RowMap(const_cast<double*>(w_tensor.data.data()), out, in);
     std::vector<double> b = param_or_zeros(graph, lin, "bias", out);
     // The order of fuse.py: M_afterᵀ · W first, then times M_beforeᵀ.
     if (f.after) fold_after(transform_of(graph, graph.nodes[static_cast<size_t>(*f.after)]), w, b);
     if (f.before) fold_before(transform_of(graph, graph.nodes[static_cast<size_t>(*f.before)]), w);
+    folded[static_cast<size_t>(i)] = {std::vector<double>(w.data(), w.data() + w.size()),
+                                      std::move(b)};
+  };
+  const auto count = static_cast<int64_t>(folds.size());
+  if (any_msign) {
+    for (int64_t i = 0; i < count; ++i) fold_one(i, 0);
+  } else {
+    ir::kernels::parallel_tasks(count, ir::kernels::kParallelMacs * static_cast<double>(count),
+                                ir::kernels::parallel_workers(), fold_one);
+  }
+  std::vector<ParamWrite> writes;
+  for (size_t i = 0; i < folds.size(); ++i) {
+    const Fold& f = folds[i];
+    const ir::Node& lin = graph.nodes[static_cast<size_t>(f.linear)];
+    const std::string& w_key = lin.params.at("weight");
+    const ir::Tensor& w_tensor = graph.param(w_key);
+    const int64_t out = w_tensor.shape[0];
     writes.push_back({{f.linear}, "weight", w_key,
-                      folded_tensor(w_tensor.shape, std::vector<double>(w.data(), w.data() + w.size()))});
+                      folded_tensor(w_tensor.shape, std::move(folded[i].weight))});
     if (f.after) {
       const bool had_bias = lin.params.count("bias") != 0;
       writes.push_back({{f.linear}, "bias", had_bias ? lin.params.at("bias") : bias_key_for(w_key),
-                        folded_tensor({out}, std::move(b))});
+                        folded_tensor({out}, std::move(folded[i].bias))});
     }
   }
 
