@@ -1,8 +1,7 @@
 #include "runtime/program.h"
 
 #include <cstring>
-#include <fstream>
-#include <sstream>
+#include <map>
 
 #include "ir/error.h"
 #include "ir/verifier.h"
@@ -10,6 +9,7 @@
 #include "runtime/checksum.h"
 #include "runtime/program_check.h"
 #include "runtime/program_decode.h"
+#include "runtime/tensor_storage.h"
 
 namespace runtime {
 namespace {
@@ -68,7 +68,62 @@ const fbs::Program& verified_root(const std::vector<uint64_t>& aligned, uint64_t
   return *fbs::GetProgram(data);
 }
 
-Program decode_and_check(std::string_view bytes) {
+// check_graph_references and the IR verifier on the decoded graph.
+void check_graph(const ir::Graph& g) {
+  check_graph_references(g);
+  try {
+    ir::verify(g);
+  } catch (const ir::Error& e) {
+    throw ir::Error(std::string("the decoded graph fails the IR verifier: ") + e.what());
+  }
+}
+
+// check_graph on a program whose synaptic weights stayed stored. Of a conv2d or linear weight
+// the checks read only its shape (shape inference), besides its element count and finiteness,
+// which the segment checks and the integer dtype already guarantee; so the graph is checked with
+// stand-ins: one zero tensor per distinct stored shape, the stored keys' readers pointing at it.
+// On a failure the weights are decoded and the graph checked as it is, so the error is the one a
+// full load gives.
+void check_graph_with_stand_ins(Program& p) {
+  ir::Graph v;
+  v.model = p.graph.model;
+  v.timesteps = p.graph.timesteps;
+  v.values = p.graph.values;
+  v.nodes = p.graph.nodes;
+  v.inputs = p.graph.inputs;
+  v.outputs = p.graph.outputs;
+  std::map<std::string, std::string> stand_in;  // stored key -> stand-in key
+  std::map<std::string, ir::Tensor> stand_ins;
+  for (const auto& [key, t] : p.stored_weights) {
+    const std::string name = "stored weight " + ir::shape_string(t.shape) + " " +
+                             ir::dtype_name(t.dtype);
+    stand_in[key] = name;
+    if (!stand_ins.count(name))
+      stand_ins[name] = ir::make_tensor(t.shape, 0.0, t.dtype);
+  }
+  for (ir::Node& n : v.nodes)
+    for (auto& [role, key] : n.params) {
+      auto it = stand_in.find(key);
+      if (it != stand_in.end()) key = it->second;
+    }
+  v.params = std::move(p.graph.params);
+  const auto restore = [&] {
+    for (const auto& [name, t] : stand_ins) v.params.erase(name);
+    p.graph.params = std::move(v.params);
+  };
+  for (auto& [name, t] : stand_ins) v.params.emplace(name, std::move(t));
+  try {
+    check_graph(v);
+  } catch (const ir::Error&) {
+    restore();
+    decode_stored_weights(p);
+    check_graph(p.graph);
+    throw;
+  }
+  restore();
+}
+
+Program decode_and_check(std::string_view bytes, bool keep_stored) {
   const BinaryHeader header = check_header(bytes);
   std::vector<uint64_t> aligned(static_cast<size_t>((header.flatbuffer_bytes + 7) / 8));
   std::memcpy(aligned.data(), bytes.data() + kHeaderBytes,
@@ -81,18 +136,14 @@ Program decode_and_check(std::string_view bytes) {
                         segments_start(header.flatbuffer_bytes)};
   Program p;
   p.format_version = root.format_version();
-  p.graph = decode::graph(root, file);
+  p.graph = decode::graph(root, file, keep_stored ? &p.stored_weights : nullptr);
   p.profile = decode::hardware_profile(root.profile());
   p.map = decode::core_map(root.map());
   p.inputs = decode::bindings(root.inputs(), "input");
   p.outputs = decode::bindings(root.outputs(), "output");
   p.schedule = decode::schedule(root.schedule());
-  check_graph_references(p.graph);
-  try {
-    ir::verify(p.graph);
-  } catch (const ir::Error& e) {
-    throw ir::Error(std::string("the decoded graph fails the IR verifier: ") + e.what());
-  }
+  if (p.stored_weights.empty()) check_graph(p.graph);
+  else check_graph_with_stand_ins(p);
   check_fixed_point_attributes(p.graph);
   check_hardware_profile(p.profile);
   check_core_map(p.map, p.graph, p.profile);
@@ -110,18 +161,33 @@ std::vector<ScheduleStep> schedule_of(const mapping::CoreMap& map) {
   return steps;
 }
 
-Program load_program(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ir::Error("cannot open the binary '" + path + "'");
-  std::ostringstream bytes;
-  bytes << in.rdbuf();
-  if (in.bad()) throw ir::Error("cannot read the binary '" + path + "'");
-  return load_program_bytes(bytes.str(), path);
+void decode_stored_weights(Program& program) {
+  for (auto& [key, stored] : program.stored_weights) {
+    ir::Tensor t;
+    t.shape = stored.shape;
+    t.dtype = stored.dtype;
+    t.data = decode_elements(stored.bytes, stored.dtype, static_cast<uint64_t>(stored.numel()), key);
+    program.graph.params[key] = std::move(t);
+  }
+  program.stored_weights.clear();
+  program.image.reset();
+}
+
+Program load_program(const std::string& path, const LoadOptions& options) {
+  auto image = std::make_shared<const BinaryImage>(path);
+  Program p;
+  try {
+    p = decode_and_check(image->bytes(), options.keep_synaptic_weights_stored);
+  } catch (const ir::Error& e) {
+    throw ir::Error(path + ": " + e.what());
+  }
+  if (!p.stored_weights.empty()) p.image = std::move(image);
+  return p;
 }
 
 Program load_program_bytes(std::string_view bytes, const std::string& origin) {
   try {
-    return decode_and_check(bytes);
+    return decode_and_check(bytes, false);
   } catch (const ir::Error& e) {
     throw ir::Error(origin + ": " + e.what());
   }

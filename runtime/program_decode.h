@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <vector>
 #include <string>
 #include <string_view>
@@ -28,8 +29,11 @@ struct FileView {
 };
 
 // The graph with its parameters read from their segments. Also checks that the file ends
-// exactly where the last segment (or, without segments, the flatbuffer) ends.
-ir::Graph graph(const fbs::Program& program, const FileView& file);
+// exactly where the last segment (or, without segments, the flatbuffer) ends. With `stored`, the
+// integer weights of fixed-point conv2d and linear nodes read by no other node go there instead
+// of into the graph's params (Program::stored_weights), pointing into file.bytes.
+ir::Graph graph(const fbs::Program& program, const FileView& file,
+                std::map<std::string, StoredTensor>* stored = nullptr);
 
 HardwareProfile hardware_profile(const fbs::HardwareProfile* profile);
 mapping::CoreMap core_map(const fbs::CoreMap* map);

@@ -1,5 +1,6 @@
 // decode::graph of runtime/program_decode.h: values, nodes and the parameters from their segments.
 #include <map>
+#include <set>
 #include <string>
 
 #include "runtime/binary_layout.h"
@@ -123,8 +124,35 @@ std::string_view segment_bytes(const FileView& file, const fbs::Segment& s) {
   return file.bytes.substr(static_cast<size_t>(s.offset()), static_cast<size_t>(s.size_bytes()));
 }
 
+// The keys of the parameters that may stay stored: the weight of a fixed-point conv2d or linear
+// node that no other node or role reads.
+std::set<std::string> synaptic_weight_keys(const fbs::Graph& g) {
+  std::map<std::string, int> uses;
+  std::set<std::string> weights;
+  if (!g.nodes()) return weights;
+  for (const fbs::Node* n : *g.nodes()) {
+    if (!n->params()) continue;
+    const std::string op = text(n->op());
+    bool fixed_point = false;
+    if (n->attrs())
+      for (const fbs::Attr* a : *n->attrs())
+        if (text(a->key()) == "fixed_point" && a->kind() == fbs::AttrKind::bool_value)
+          fixed_point = a->bool_value();
+    for (const fbs::ParamRef* r : *n->params()) {
+      const std::string key = text(r->key());
+      ++uses[key];
+      if (fixed_point && (op == "conv2d" || op == "linear") && text(r->role()) == "weight")
+        weights.insert(key);
+    }
+  }
+  std::set<std::string> keys;
+  for (const std::string& key : weights)
+    if (uses[key] == 1) keys.insert(key);
+  return keys;
+}
+
 void read_params(const fbs::Graph& g, const fbs::Program& program, const FileView& file,
-                 ir::Graph& graph) {
+                 ir::Graph& graph, std::map<std::string, StoredTensor>* stored) {
   const flatbuffers::Vector<const fbs::Segment*>* segments =
       structs(program.segments(), "the segment table");
   const uint32_t segment_count = segments ? segments->size() : 0;
@@ -177,26 +205,33 @@ void read_params(const fbs::Graph& g, const fbs::Program& program, const FileVie
                       num(s.offset() + s.size_bytes()) + ": checksum " + num(checksum) +
                       " differs from the recorded " + num(s.checksum()) + "; the file is corrupt");
   }
+  const std::set<std::string> keep = stored ? synaptic_weight_keys(g) : std::set<std::string>();
   for (uint32_t p = 0; p < param_count; ++p) {
     const fbs::Param& param = *params->Get(p);
     const std::string key = text(param.key());
     const fbs::Segment& s = *segments->Get(param.segment());
     ir::Tensor& t = tensors[p];
-    t.data = decode_elements(segment_bytes(file, s), t.dtype, s.element_count(), key);
-    if (!graph.params.emplace(key, std::move(t)).second)
+    if (graph.params.count(key) || (stored && stored->count(key)))
       throw ir::Error("param '" + key + "' appears twice");
+    if (keep.count(key) && is_storable_integer(t.dtype)) {
+      stored->emplace(key, StoredTensor{std::move(t.shape), t.dtype, segment_bytes(file, s)});
+      continue;
+    }
+    t.data = decode_elements(segment_bytes(file, s), t.dtype, s.element_count(), key);
+    graph.params.emplace(key, std::move(t));
   }
 }
 
 }  // namespace
 
-ir::Graph graph(const fbs::Program& program, const FileView& file) {
+ir::Graph graph(const fbs::Program& program, const FileView& file,
+                std::map<std::string, StoredTensor>* stored) {
   const fbs::Graph* g = program.graph();
   if (!g) throw ir::Error("the flatbuffer holds no graph table");
   ir::Graph graph;
   graph.model = text(g->model());
   graph.timesteps = g->timesteps();
-  read_params(*g, program, file, graph);  // first: the frame checks fail fastest
+  read_params(*g, program, file, graph, stored);  // first: the frame checks fail fastest
   if (g->values())
     for (uint32_t id = 0; id < g->values()->size(); ++id)
       graph.values.push_back(value_of(*g->values()->Get(id), id));

@@ -36,7 +36,7 @@ Dataflow dataflow_of(const runtime::Program& program) {
     const ir::Node& main = program.graph.nodes.at(static_cast<size_t>(layer.main_node));
     const bool synaptic = layer.mode != mapping::TileMode::ann;
     for (SomaGroup& g : soma_groups(map, static_cast<int32_t>(l),
-                                    synaptic ? synaptic_fan_in(program.graph, main) : -1)) {
+                                    synaptic ? synaptic_fan_in(program.graph, main, program.stored_weights) : -1)) {
       for (int32_t m : g.members) {
         d.group_of_slice[static_cast<size_t>(m)] = static_cast<int32_t>(d.groups.size());
         d.executions_of_slice[static_cast<size_t>(m)] = std::max<int64_t>(1, layer.executions);

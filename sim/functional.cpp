@@ -145,8 +145,8 @@ class Executor {
     const ir::Node& main = g_.nodes[static_cast<size_t>(main_index)];
     const bool synaptic = layer.mode != mapping::TileMode::ann;
     const std::vector<SomaGroup> groups =
-        soma_groups(p_.map, l, synaptic ? synaptic_fan_in(g_, main) : -1);
-    const LayerView view{g_, p_.map, l, groups, p_.profile};
+        soma_groups(p_.map, l, synaptic ? synaptic_fan_in(g_, main, p_.stored_weights) : -1);
+    const LayerView view{g_, p_.map, l, groups, p_.profile, p_.stored_weights};
     const auto executions = static_cast<size_t>(std::max<int64_t>(1, layer.executions));
     for (int32_t s : layer.slices) {
       SliceWork fresh;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <type_traits>
 
 #include "ir/error.h"
 #include "ir/kernels/fixed_point.h"
@@ -10,6 +11,7 @@
 #include "ir/kernels/parallel.h"
 #include "ir/op_registry.h"
 #include "runtime/synapse_bits.h"
+#include "sim/event_accumulate.h"
 #include "sim/tile.h"
 
 namespace sim {
@@ -26,6 +28,25 @@ struct CodeGrid {
   }
 };
 
+// The codes of n inputs on `grid`. Spike and count inputs repeat a few values, zeros above all,
+// so the last non-zero input's code is reused while the values repeat.
+void codes_on_grid(const CodeGrid& grid, const double* x, int64_t n, int32_t* codes) {
+  double last = 0;
+  int32_t last_code = 0;
+  for (int64_t i = 0; i < n; ++i) {
+    const double v = x[i];
+    if (v == 0) {
+      codes[i] = 0;
+    } else {
+      if (v != last) {
+        last = v;
+        last_code = grid(v);
+      }
+      codes[i] = last_code;
+    }
+  }
+}
+
 std::vector<int64_t> integer_codes(const ir::Tensor& t, const std::string& what) {
   std::vector<int64_t> out(t.data.size());
   for (size_t i = 0; i < t.data.size(); ++i) {
@@ -37,27 +58,99 @@ std::vector<int64_t> integer_codes(const ir::Tensor& t, const std::string& what)
   return out;
 }
 
-const ir::Tensor& param_of(const ir::Graph& g, const ir::Node& n, const std::string& role) {
-  auto it = n.params.find(role);
-  if (it == n.params.end())
-    throw ir::Error("node '" + n.name + "' has no '" + role + "' parameter");
-  return g.param(it->second);
-}
 
 // The integer definition shared by conv2d and linear: weights transposed to [fan-in taps][out]
-// so a slice's outputs are contiguous, bias codes, the per-channel requantization.
+// so a slice's outputs are contiguous, in 16 bits when every code fits (the stored weights are
+// 8-bit or 16-bit codes), else in 32; bias codes, the per-channel requantization.
 struct Synapses {
   int64_t out = 0;                  // output channels
-  std::vector<int32_t> weight_t;    // [taps][out]
+  std::vector<int16_t> weight16;    // [taps][out], when max_weight < 2^15
+  std::vector<int32_t> weight32;    // [taps][out] otherwise
   int64_t max_weight = 0;           // max |weight code|
   std::vector<int64_t> bias, multiplier;
   ir::kernels::AccumulatorShifts shifts;
   int64_t bits = 24;
   double in_scale = 1, out_scale = 1;
+  bool wide() const { return weight16.empty() && !weight32.empty(); }
 };
 
+// A synaptic node's weight: its stored integer codes (runtime/stored_tensor.h) or its decoded
+// tensor in graph.params.
+struct WeightSource {
+  const ir::Shape* shape = nullptr;
+  const runtime::StoredTensor* stored = nullptr;
+  const ir::Tensor* decoded = nullptr;
+  int64_t size() const {
+    return stored ? stored->numel() : static_cast<int64_t>(decoded->data.size());
+  }
+};
+
+WeightSource weight_of(const LayerView& view, const ir::Node& n) {
+  auto it = n.params.find("weight");
+  if (it == n.params.end()) throw ir::Error("node '" + n.name + "' has no 'weight' parameter");
+  auto stored = view.stored_weights.find(it->second);
+  if (stored != view.stored_weights.end())
+    return {&stored->second.shape, &stored->second, nullptr};
+  const ir::Tensor& t = view.graph.param(it->second);
+  return {&t.shape, nullptr, &t};
+}
+
+// Weight row o (taps codes) into `codes`, checking that a decoded weight holds integer codes.
+void weight_row(const ir::Node& n, const WeightSource& w, int64_t o, int64_t taps,
+                int32_t* codes) {
+  if (w.stored) {
+    const runtime::StoredTensor& st = *w.stored;
+    if (st.dtype == ir::DType::i8) {
+      const auto* b = reinterpret_cast<const int8_t*>(st.bytes.data()) + o * taps;
+      for (int64_t k = 0; k < taps; ++k) codes[k] = b[k];
+      return;
+    }
+    for (int64_t k = 0; k < taps; ++k) {
+      const int64_t v = st.code(static_cast<size_t>(o * taps + k));
+      if (v < -2147483647 || v > 2147483647)
+        throw ir::Error("the weight of '" + n.name + "' holds " + std::to_string(v) +
+                        ", not a 32-bit integer code; quantize with weight_bits <= 32");
+      codes[k] = static_cast<int32_t>(v);
+    }
+    return;
+  }
+  constexpr double kTop = 2147483647.0;
+  const double* row = w.decoded->data.data() + o * taps;
+  for (int64_t k = 0; k < taps; ++k) {
+    const double d = row[k];
+    if (!(std::abs(d) <= kTop) || static_cast<double>(static_cast<int64_t>(d)) != d)
+      throw ir::Error("the weight of '" + n.name + "' holds " + std::to_string(d) +
+                      ", not a 32-bit integer code; quantize the graph to give it integer "
+                      "codes");
+    codes[k] = static_cast<int32_t>(d);
+  }
+}
+
+// The weight codes ([out][taps]) transposed into s.weight16, or s.weight32 when a code needs
+// more than 16 bits.
+void transpose_codes(const ir::Node& n, int64_t out, int64_t taps, const WeightSource& w,
+                     Synapses& s) {
+  std::vector<int32_t> codes(static_cast<size_t>(out * taps));
+  for (int64_t o = 0; o < out; ++o) weight_row(n, w, o, taps, codes.data() + o * taps);
+  for (int32_t c : codes) s.max_weight = std::max<int64_t>(s.max_weight, std::abs(int64_t{c}));
+  const auto fill = [&](auto& table) {
+    using W = typename std::decay_t<decltype(table)>::value_type;
+    table.resize(static_cast<size_t>(taps * out));
+    constexpr int64_t kBlock = 32;  // transpose in blocks, so reads and writes both stay in cache
+    for (int64_t o0 = 0; o0 < out; o0 += kBlock)
+      for (int64_t k0 = 0; k0 < taps; k0 += kBlock)
+        for (int64_t o = o0; o < std::min(out, o0 + kBlock); ++o) {
+          const int32_t* row = codes.data() + o * taps;
+          for (int64_t k = k0; k < std::min(taps, k0 + kBlock); ++k)
+            table[static_cast<size_t>(k * out + o)] = static_cast<W>(row[k]);
+        }
+  };
+  if (s.max_weight <= 32767) fill(s.weight16);
+  else fill(s.weight32);
+}
+
 Synapses synapses_of(const ir::Graph& g, const ir::Node& n, int64_t out, int64_t taps,
-                     const ir::Tensor& weight) {
+                     const WeightSource& weight) {
   Synapses s;
   s.out = out;
   s.bits = n.attrs.get_int("membrane_bits");
@@ -76,38 +169,27 @@ Synapses synapses_of(const ir::Graph& g, const ir::Node& n, int64_t out, int64_t
   if (static_cast<int64_t>(s.bias.size()) != out || static_cast<int64_t>(s.multiplier.size()) != out)
     throw ir::Error("node '" + n.name + "': bias and requant_multiplier need one entry per output "
                     "channel (" + std::to_string(out) + ")");
-  if (static_cast<int64_t>(weight.data.size()) != out * taps)
-    throw ir::Error("node '" + n.name + "': its weight holds " + std::to_string(weight.data.size()) +
+  if (weight.size() != out * taps)
+    throw ir::Error("node '" + n.name + "': its weight holds " + std::to_string(weight.size()) +
                     " elements, its shape needs " + std::to_string(out * taps));
-  s.weight_t.resize(static_cast<size_t>(taps * out));
-  constexpr double kTop = 2147483647.0;
-  constexpr int64_t kBlock = 32;  // transpose in blocks, so reads and writes both stay in cache
-  for (int64_t o0 = 0; o0 < out; o0 += kBlock)
-    for (int64_t k0 = 0; k0 < taps; k0 += kBlock)
-      for (int64_t o = o0; o < std::min(out, o0 + kBlock); ++o) {
-        const double* w = weight.data.data() + o * taps;
-        for (int64_t k = k0; k < std::min(taps, k0 + kBlock); ++k) {
-          const double d = w[k];
-          if (!(std::abs(d) <= kTop) || std::nearbyint(d) != d)
-            throw ir::Error("the weight of '" + n.name + "' holds " + std::to_string(d) +
-                            ", not a 32-bit integer code; quantize the graph to give it integer "
-                            "codes");
-          const auto code = static_cast<int32_t>(d);
-          s.weight_t[static_cast<size_t>(k * out + o)] = code;
-          s.max_weight = std::max<int64_t>(s.max_weight, std::abs(static_cast<int64_t>(code)));
-        }
-      }
+  transpose_codes(n, out, taps, weight, s);
   return s;
 }
 
-// acc[o] += v * w[o] over n outputs; a spike (v = 1) adds the weights.
+// Adds the events of `events` into acc with the synapse table of s.
 template <class Acc>
-inline void axpy(Acc* acc, const int32_t* w, int64_t n, int32_t v) {
-  if (v == 1) {
-    for (int64_t o = 0; o < n; ++o) acc[o] += w[o];
+void accumulate(Acc* acc, int64_t n, const Synapses& s, int64_t column,
+                const std::vector<SynapseEvent>& events) {
+  if (events.empty()) return;
+  if (s.wide()) {
+    if constexpr (std::is_same_v<Acc, int16_t>)
+      throw ir::Error("16-bit accumulators need 16-bit weights");  // excluded by the bound
+    else
+      accumulate_events(acc, n, s.weight32.data() + column, events.data(),
+                        static_cast<int64_t>(events.size()));
   } else {
-    const Acc va = v;
-    for (int64_t o = 0; o < n; ++o) acc[o] += va * static_cast<Acc>(w[o]);
+    accumulate_events(acc, n, s.weight16.data() + column, events.data(),
+                      static_cast<int64_t>(events.size()));
   }
 }
 
@@ -121,10 +203,11 @@ struct ConvShape {
 };
 
 // Accumulates member m's share of positions [p0, p1) into buf [(p - p0) x width + o - cb];
-// returns the synapses reached by non-zero input codes.
+// returns the synapses reached by non-zero input codes. `events` is scratch.
 template <class Acc>
 int64_t conv_events(const ConvShape& c, const Synapses& s, const int32_t* xp,
-                    const mapping::Slice& m, int64_t p0, int64_t p1, Acc* buf) {
+                    const mapping::Slice& m, int64_t p0, int64_t p1, Acc* buf,
+                    std::vector<SynapseEvent>& events) {
   int64_t ops = 0;
   const int64_t cb = m.channel_begin, ce = m.channel_end, width = ce - cb;
   const int64_t cog = c.co_per_group(), wp = c.wp(), plane_p = c.hp() * wp;
@@ -138,18 +221,19 @@ int64_t conv_events(const ConvShape& c, const Synapses& s, const int32_t* xp,
     for (int64_t g = g_first; g <= g_last; ++g) {
       const int64_t o_lo = std::max(cb, g * cog), o_hi = std::min(ce, (g + 1) * cog);
       const int64_t n = o_hi - o_lo;
-      Acc* ao = a + (o_lo - cb);
+      events.clear();
       for (int64_t ch = m.fan_in_begin; ch < m.fan_in_end; ++ch) {
         const int32_t* image = xp + (g * c.cig + ch) * plane_p + base;
-        const int32_t* wc = s.weight_t.data() + ch * taps * c.co + o_lo;
+        const int64_t row = ch * taps * c.co;
         for (int64_t i = 0; i < c.kh; ++i)
           for (int64_t j = 0; j < c.kw; ++j) {
             const int32_t v = image[i * wp + j];
             if (v == 0) continue;  // event-driven: a silent input line adds nothing
-            ops += n;
-            axpy(ao, wc + (i * c.kw + j) * c.co, n, v);
+            events.push_back({row + (i * c.kw + j) * c.co, v});
           }
       }
+      ops += n * static_cast<int64_t>(events.size());
+      accumulate(a + (o_lo - cb), n, s, o_lo, events);
     }
   }
   return ops;
@@ -157,27 +241,28 @@ int64_t conv_events(const ConvShape& c, const Synapses& s, const int32_t* xp,
 
 template <class Acc>
 int64_t linear_events(int64_t in, const Synapses& s, const int32_t* x, const mapping::Slice& m,
-                      int64_t p0, int64_t p1, Acc* buf) {
+                      int64_t p0, int64_t p1, Acc* buf, std::vector<SynapseEvent>& events) {
   int64_t ops = 0;
   const int64_t cb = m.channel_begin, width = m.channel_end - cb;
   if (width <= 0) return 0;
   for (int64_t r = p0; r < p1; ++r) {
-    Acc* a = buf + (r - p0) * width;
     const int32_t* xr = x + r * in;
-    for (int64_t k = m.fan_in_begin; k < m.fan_in_end; ++k) {
-      const int32_t v = xr[k];
-      if (v == 0) continue;
-      ops += width;
-      axpy(a, s.weight_t.data() + k * s.out + cb, width, v);
-    }
+    events.clear();
+    for (int64_t k = m.fan_in_begin; k < m.fan_in_end; ++k)
+      if (xr[k] != 0) events.push_back({k * s.out, xr[k]});
+    ops += width * static_cast<int64_t>(events.size());
+    accumulate(buf + (r - p0) * width, width, s, cb, events);
   }
   return ops;
 }
 
 // Per-thread buffers of one phase.
 struct Scratch {
-  std::vector<int64_t> acc, psum;
+  std::vector<int64_t> acc;
+  std::vector<int16_t> acc16;
   std::vector<int32_t> acc32;
+  std::vector<int64_t> acc64;
+  std::vector<SynapseEvent> events;
 };
 
 }  // namespace
@@ -191,9 +276,16 @@ bool runs_slice_by_slice(const ir::Node& node) {
          node.attrs.get_bool("fixed_point", false);
 }
 
-int64_t synaptic_fan_in(const ir::Graph& g, const ir::Node& n) {
+int64_t synaptic_fan_in(const ir::Graph& g, const ir::Node& n,
+                        const std::map<std::string, runtime::StoredTensor>& stored_weights) {
   const ir::OpInfo& info = ir::op_info(n.op);
   if (info.map != ir::MapMode::synaptic_tile && info.map != ir::MapMode::dynamic_tile) return -1;
+  // A stored conv2d or linear weight ([out, in per group, ...]) is not in graph.params.
+  auto key = n.params.find("weight");
+  if (key != n.params.end() && (n.op == ir::Op::conv2d || n.op == ir::Op::linear)) {
+    auto it = stored_weights.find(key->second);
+    if (it != stored_weights.end() && it->second.shape.size() >= 2) return it->second.shape[1];
+  }
   return info.synapses.value(g, n).in_channels_per_group;
 }
 
@@ -209,7 +301,8 @@ ir::Trace run_synaptic_layer(const LayerView& view, const ir::Trace& input, ir::
   const mapping::Layer& layer = view.info();
   const ir::Value& x_value = g.value(n.inputs.at(0));
   const bool real = !ir::kernels::carries_events(x_value.domain);
-  const ir::Tensor& wt = param_of(g, n, "weight");
+  const WeightSource weight = weight_of(view, n);
+  const ir::Shape& wshape = *weight.shape;
   const double bits_per_synapse = synapse_bits(g, n, view.profile);
   const bool timed = input.timing == ir::Timing::timed;
   const int64_t steps = timed ? g.timesteps : 1;
@@ -225,17 +318,17 @@ ir::Trace run_synaptic_layer(const LayerView& view, const ir::Trace& input, ir::
   std::vector<int32_t> pad_code;
   if (conv) {
     const ir::Shape& xs = input.shape;
-    if (xs.size() != 3 || wt.shape.size() != 4)
+    if (xs.size() != 3 || wshape.size() != 4)
       throw ir::Error("node '" + n.name +
                       "': a conv2d needs x [Ci, H, W] and weight [Co, Ci/g, kh, kw]");
     c.ci = xs[0], c.h = xs[1], c.w = xs[2];
-    c.co = wt.shape[0], c.cig = wt.shape[1], c.kh = wt.shape[2], c.kw = wt.shape[3];
+    c.co = wshape[0], c.cig = wshape[1], c.kh = wshape[2], c.kw = wshape[3];
     c.stride = n.attrs.get_int("stride");
     c.pad = n.attrs.get_int("padding");
     c.groups = n.attrs.get_int("groups", 1);
     if (c.stride < 1 || c.pad < 0 || c.groups < 1 || c.ci != c.cig * c.groups || c.co % c.groups != 0)
       throw ir::Error("node '" + n.name + "': conv2d geometry is inconsistent: x " +
-                      ir::shape_string(xs) + ", weight " + ir::shape_string(wt.shape));
+                      ir::shape_string(xs) + ", weight " + ir::shape_string(wshape));
     c.ho = (c.h + 2 * c.pad - c.kh) / c.stride + 1;
     c.wo = (c.w + 2 * c.pad - c.kw) / c.stride + 1;
     if (c.ho < 1 || c.wo < 1)
@@ -243,7 +336,7 @@ ir::Trace run_synaptic_layer(const LayerView& view, const ir::Trace& input, ir::
     plane = c.ho * c.wo;
     taps_per_fan_in = c.kh * c.kw;
     out.shape = {c.co, c.ho, c.wo};
-    s = synapses_of(g, n, c.co, c.cig * c.kh * c.kw, wt);
+    s = synapses_of(g, n, c.co, c.cig * c.kh * c.kw, weight);
     pad_code.assign(static_cast<size_t>(c.ci), 0);
     if (n.attrs.has("pad_value")) {
       const std::vector<double>& pv = n.attrs.get_floats("pad_value");
@@ -254,13 +347,13 @@ ir::Trace run_synaptic_layer(const LayerView& view, const ir::Trace& input, ir::
     }
   } else {
     const ir::Shape& xs = input.shape;
-    if (xs.empty() || wt.shape.size() != 2 || wt.shape[1] != xs.back())
+    if (xs.empty() || wshape.size() != 2 || wshape[1] != xs.back())
       throw ir::Error("node '" + n.name + "': a linear needs x [..., in] and weight [out, in]");
     in = xs.back();
     rows = in == 0 ? 0 : ir::numel(xs) / in;
     out.shape = xs;
-    out.shape.back() = wt.shape[0];
-    s = synapses_of(g, n, wt.shape[0], in, wt);
+    out.shape.back() = wshape[0];
+    s = synapses_of(g, n, wshape[0], in, weight);
   }
   const int64_t positions = conv ? plane : rows;
   if (layer.positions != positions || layer.channels != s.out)
@@ -285,11 +378,11 @@ ir::Trace run_synaptic_layer(const LayerView& view, const ir::Trace& input, ir::
         std::fill(img, img + hp * wp, pad_code[static_cast<size_t>(ch)]);
         const double* src = x.data() + ch * c.h * c.w;
         for (int64_t r = 0; r < c.h; ++r)
-          for (int64_t q = 0; q < c.w; ++q) img[(r + c.pad) * wp + q + c.pad] = grid(src[r * c.w + q]);
+          codes_on_grid(grid, src + r * c.w, c.w, img + (r + c.pad) * wp + c.pad);
       }
     } else {
       codes.resize(x.size());
-      for (size_t i = 0; i < x.size(); ++i) codes[i] = grid(x[i]);
+      codes_on_grid(grid, x.data(), static_cast<int64_t>(x.size()), codes.data());
     }
     int64_t max_code = 0;
     for (int32_t v : codes) max_code = std::max<int64_t>(max_code, std::abs(static_cast<int64_t>(v)));
@@ -311,31 +404,24 @@ ir::Trace run_synaptic_layer(const LayerView& view, const ir::Trace& input, ir::
           const mapping::Slice& m = view.slice(id);
           const bool is_owner = id == group.owner;
           const int64_t fan_in = (m.fan_in_end - m.fan_in_begin) * taps_per_fan_in;
-          // Partial sums fit 32 bits when every product of the slice's fan-in does at its largest.
-          const bool narrow = !real && fan_in * max_code * s.max_weight <= 2147483647;
+          // The slice's partial sums are bounded by fan-in x largest input code x largest
+          // weight: they accumulate in the narrowest type holding that bound.
+          const double bound = static_cast<double>(fan_in) * static_cast<double>(max_code) *
+                               static_cast<double>(s.max_weight);
           int64_t ops = 0, nonzero = 0;
-          if (narrow) {
-            sc.acc32.assign(cells, 0);
-            ops = conv ? conv_events(c, s, codes.data(), m, pr.begin, pr.end, sc.acc32.data())
-                       : linear_events(in, s, codes.data(), m, pr.begin, pr.end, sc.acc32.data());
+          const auto run = [&](auto& buf) {
+            buf.assign(cells, 0);
+            ops = conv ? conv_events(c, s, codes.data(), m, pr.begin, pr.end, buf.data(), sc.events)
+                       : linear_events(in, s, codes.data(), m, pr.begin, pr.end, buf.data(),
+                                       sc.events);
             for (size_t k = 0; k < cells; ++k) {
-              nonzero += sc.acc32[k] != 0;
-              sc.acc[k] += sc.acc32[k];
+              nonzero += buf[k] != 0;
+              sc.acc[k] += buf[k];
             }
-          } else {
-            int64_t* buf = sc.acc.data();
-            if (!is_owner) {
-              sc.psum.assign(cells, 0);
-              buf = sc.psum.data();
-            }
-            ops = conv ? conv_events(c, s, codes.data(), m, pr.begin, pr.end, buf)
-                       : linear_events(in, s, codes.data(), m, pr.begin, pr.end, buf);
-            if (!is_owner)
-              for (size_t k = 0; k < cells; ++k) {
-                nonzero += sc.psum[k] != 0;
-                sc.acc[k] += sc.psum[k];
-              }
-          }
+          };
+          if (bound <= 32767 && !s.wide()) run(sc.acc16);
+          else if (bound <= 2147483647) run(sc.acc32);
+          else run(sc.acc64);
           const int64_t macs = real ? (pr.end - pr.begin) * fan_in * width : 0;
           SliceWork& w = work[static_cast<size_t>(id)][static_cast<size_t>(t)];
           add_accumulate_phase(w, real ? 0 : ops, macs, 0, bits_per_synapse, view.profile);

@@ -7,12 +7,15 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
+#include <string>
 #include <vector>
 
 #include "ir/graph.h"
 #include "ir/interpreter.h"
 #include "runtime/core_map.h"
 #include "runtime/hardware_profile.h"
+#include "runtime/stored_tensor.h"
 #include "sim/slice_geometry.h"
 #include "sim/slice_work.h"
 
@@ -25,6 +28,9 @@ struct LayerView {
   int32_t layer = 0;                     // index into map.layers
   const std::vector<SomaGroup>& groups;  // soma_groups(map, layer, ...)
   const runtime::HardwareProfile& profile;
+  // The program's weights kept in their stored form (runtime::Program::stored_weights): a
+  // synaptic node's weight is read from here when its key is here, else from graph.params.
+  const std::map<std::string, runtime::StoredTensor>& stored_weights;
   const mapping::Layer& info() const { return map.layers[static_cast<size_t>(layer)]; }
   const ir::Node& main() const { return graph.nodes[static_cast<size_t>(info().main_node)]; }
   const mapping::Slice& slice(int32_t id) const { return map.slices[static_cast<size_t>(id)]; }
@@ -41,8 +47,10 @@ bool runs_slice_by_slice(const ir::Node& node);
 // Inputs one output of a synaptic node accumulates, in the partitioner's fan-in units: input
 // channels per group (conv2d), input features (linear), the table rows (embedding), the head
 // width (qk_matmul), the keys (sv_matmul, kv_matmul), the key channels per head (q_kv_matmul);
-// -1 for a node without a synapse array. The in_channels_per_group of ir::Synapses.
-int64_t synaptic_fan_in(const ir::Graph& graph, const ir::Node& node);
+// -1 for a node without a synapse array. The in_channels_per_group of ir::Synapses, from the
+// weight's shape in graph.params or, for a weight kept stored, in `stored_weights`.
+int64_t synaptic_fan_in(const ir::Graph& graph, const ir::Node& node,
+                        const std::map<std::string, runtime::StoredTensor>& stored_weights);
 
 // Bits one synapse of the layer's main node holds: its weight width (attribute weight_bits, else
 // the profile's), or for a dynamic product its run-time operand's, 1 for spikes, else 8 (as the

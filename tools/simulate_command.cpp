@@ -305,7 +305,11 @@ void run_simulate(const SimulateArgs& a) {
   }
   const bool comparing = !a.compare_noc.empty() || !a.compare_bursts.empty();
   const sim::SimOptions reference = reference_options(a, options);
-  const runtime::Program program = runtime::load_program(a.binary);
+  // Without --check nothing runs the interpreter, so the synaptic weights stay in their stored
+  // 8-bit form (runtime::LoadOptions) instead of being decoded into doubles.
+  runtime::LoadOptions load;
+  load.keep_synaptic_weights_stored = !a.check;
+  const runtime::Program program = runtime::load_program(a.binary, load);
   const frontend::ModelConfig config = frontend::load_model_config(program.graph.model);
   const input::Observation obs = load_observation_for(a.obs, config);
   const ir::Inputs inputs = ir::select_inputs(program.graph, bind_for(obs, a.obs, config));
