@@ -3,6 +3,7 @@
 #include <set>
 #include <string>
 
+#include "ir/kernels/parallel.h"
 #include "runtime/binary_layout.h"
 #include "runtime/checksum.h"
 #include "runtime/program_check.h"
@@ -179,6 +180,17 @@ void read_params(const fbs::Graph& g, const fbs::Program& program, const FileVie
   for (uint32_t i = 0; i < segment_count; ++i)
     if (owner[i].empty())
       throw ir::Error("segment " + num(i) + " belongs to no param");
+  // The segments' checksums, on the worker threads (each its own segments): hashing the file's
+  // bytes is most of a load's work. check_segments has put every segment inside the file.
+  std::vector<uint64_t> checksums(segment_count);
+  double bytes = 0;
+  for (uint32_t i = 0; i < segment_count; ++i)
+    bytes += static_cast<double>(segments->Get(i)->size_bytes());
+  ir::kernels::parallel_tasks(static_cast<int64_t>(segment_count), bytes,
+                              ir::kernels::parallel_workers(), [&](int64_t i, int) {
+                                checksums[static_cast<size_t>(i)] = fnv1a64(segment_bytes(
+                                    file, *segments->Get(static_cast<uint32_t>(i))));
+                              });
   // Every segment's metadata and checksum before any decoding, so a damaged file fails fast.
   std::vector<ir::Tensor> tensors(param_count);
   for (uint32_t p = 0; p < param_count; ++p) {
@@ -199,7 +211,7 @@ void read_params(const fbs::Graph& g, const fbs::Program& program, const FileVie
                       ir::shape_string(t.shape) + " (" + num(static_cast<uint64_t>(count)) +
                       " elements), but its segment holds " + num(s.element_count()) + " " +
                       fbs::EnumNameDType(s.dtype()) + " elements");
-    const uint64_t checksum = fnv1a64(segment_bytes(file, s));
+    const uint64_t checksum = checksums[param.segment()];
     if (checksum != s.checksum())
       throw ir::Error(where + ", bytes " + num(s.offset()) + " to " +
                       num(s.offset() + s.size_bytes()) + ": checksum " + num(checksum) +

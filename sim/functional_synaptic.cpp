@@ -100,11 +100,6 @@ void weight_row(const ir::Node& n, const WeightSource& w, int64_t o, int64_t tap
                 int32_t* codes) {
   if (w.stored) {
     const runtime::StoredTensor& st = *w.stored;
-    if (st.dtype == ir::DType::i8) {
-      const auto* b = reinterpret_cast<const int8_t*>(st.bytes.data()) + o * taps;
-      for (int64_t k = 0; k < taps; ++k) codes[k] = b[k];
-      return;
-    }
     for (int64_t k = 0; k < taps; ++k) {
       const int64_t v = st.code(static_cast<size_t>(o * taps + k));
       if (v < -2147483647 || v > 2147483647)
@@ -128,25 +123,36 @@ void weight_row(const ir::Node& n, const WeightSource& w, int64_t o, int64_t tap
 
 // The weight codes ([out][taps]) transposed into s.weight16, or s.weight32 when a code needs
 // more than 16 bits.
+// [out][taps] codes transposed into table [taps][out], in blocks so that reads and writes both
+// stay in cache.
+template <class W, class Code>
+void transpose_into(std::vector<W>& table, const Code* codes, int64_t out, int64_t taps) {
+  table.resize(static_cast<size_t>(taps * out));
+  constexpr int64_t kBlock = 32;
+  for (int64_t o0 = 0; o0 < out; o0 += kBlock)
+    for (int64_t k0 = 0; k0 < taps; k0 += kBlock)
+      for (int64_t o = o0; o < std::min(out, o0 + kBlock); ++o) {
+        const Code* row = codes + o * taps;
+        for (int64_t k = k0; k < std::min(taps, k0 + kBlock); ++k)
+          table[static_cast<size_t>(k * out + o)] = static_cast<W>(row[k]);
+      }
+}
+
 void transpose_codes(const ir::Node& n, int64_t out, int64_t taps, const WeightSource& w,
                      Synapses& s) {
+  if (w.stored && w.stored->dtype == ir::DType::i8) {  // the compiler's 8-bit codes, read in place
+    const auto* codes = reinterpret_cast<const int8_t*>(w.stored->bytes.data());
+    int32_t top = 0;
+    for (int64_t i = 0; i < out * taps; ++i) top = std::max(top, std::abs(int32_t{codes[i]}));
+    s.max_weight = top;
+    transpose_into(s.weight16, codes, out, taps);
+    return;
+  }
   std::vector<int32_t> codes(static_cast<size_t>(out * taps));
   for (int64_t o = 0; o < out; ++o) weight_row(n, w, o, taps, codes.data() + o * taps);
   for (int32_t c : codes) s.max_weight = std::max<int64_t>(s.max_weight, std::abs(int64_t{c}));
-  const auto fill = [&](auto& table) {
-    using W = typename std::decay_t<decltype(table)>::value_type;
-    table.resize(static_cast<size_t>(taps * out));
-    constexpr int64_t kBlock = 32;  // transpose in blocks, so reads and writes both stay in cache
-    for (int64_t o0 = 0; o0 < out; o0 += kBlock)
-      for (int64_t k0 = 0; k0 < taps; k0 += kBlock)
-        for (int64_t o = o0; o < std::min(out, o0 + kBlock); ++o) {
-          const int32_t* row = codes.data() + o * taps;
-          for (int64_t k = k0; k < std::min(taps, k0 + kBlock); ++k)
-            table[static_cast<size_t>(k * out + o)] = static_cast<W>(row[k]);
-        }
-  };
-  if (s.max_weight <= 32767) fill(s.weight16);
-  else fill(s.weight32);
+  if (s.max_weight <= 32767) transpose_into(s.weight16, codes.data(), out, taps);
+  else transpose_into(s.weight32, codes.data(), out, taps);
 }
 
 Synapses synapses_of(const ir::Graph& g, const ir::Node& n, int64_t out, int64_t taps,
