@@ -185,18 +185,23 @@ Synapses synapses_of(const ir::Graph& g, const ir::Node& n, int64_t out, int64_t
 // Adds the events of `events` into acc with the synapse table of s.
 template <class Acc>
 void accumulate(Acc* acc, int64_t n, const Synapses& s, int64_t column,
-                const std::vector<SynapseEvent>& events) {
-  if (events.empty()) return;
+                const SynapseEvent* events, size_t count) {
+  if (count == 0) return;
+  const auto k = static_cast<int64_t>(count);
   if (s.wide()) {
     if constexpr (std::is_same_v<Acc, int16_t>)
       throw ir::Error("16-bit accumulators need 16-bit weights");  // excluded by the bound
     else
-      accumulate_events(acc, n, s.weight32.data() + column, events.data(),
-                        static_cast<int64_t>(events.size()));
+      accumulate_events(acc, n, s.weight32.data() + column, events, k);
   } else {
-    accumulate_events(acc, n, s.weight16.data() + column, events.data(),
-                      static_cast<int64_t>(events.size()));
+    accumulate_events(acc, n, s.weight16.data() + column, events, k);
   }
+}
+
+// `events` holding at least n entries (grown, never shrunk: entries past the count are scratch).
+SynapseEvent* event_space(std::vector<SynapseEvent>& events, int64_t n) {
+  if (events.size() < static_cast<size_t>(n)) events.resize(static_cast<size_t>(n));
+  return events.data();
 }
 
 // A conv2d [Ci, H, W] -> [Co, Ho, Wo] on a zero-offset padded code image.
@@ -227,19 +232,22 @@ int64_t conv_events(const ConvShape& c, const Synapses& s, const int32_t* xp,
     for (int64_t g = g_first; g <= g_last; ++g) {
       const int64_t o_lo = std::max(cb, g * cog), o_hi = std::min(ce, (g + 1) * cog);
       const int64_t n = o_hi - o_lo;
-      events.clear();
+      // Event-driven: a silent input line adds nothing. Every line is written and only the
+      // non-zero ones kept (no branch on the spike pattern, which no predictor learns).
+      SynapseEvent* e = event_space(events, (m.fan_in_end - m.fan_in_begin) * taps);
+      size_t count = 0;
       for (int64_t ch = m.fan_in_begin; ch < m.fan_in_end; ++ch) {
         const int32_t* image = xp + (g * c.cig + ch) * plane_p + base;
         const int64_t row = ch * taps * c.co;
         for (int64_t i = 0; i < c.kh; ++i)
           for (int64_t j = 0; j < c.kw; ++j) {
             const int32_t v = image[i * wp + j];
-            if (v == 0) continue;  // event-driven: a silent input line adds nothing
-            events.push_back({row + (i * c.kw + j) * c.co, v});
+            e[count] = {row + (i * c.kw + j) * c.co, v};
+            count += v != 0;
           }
       }
-      ops += n * static_cast<int64_t>(events.size());
-      accumulate(a + (o_lo - cb), n, s, o_lo, events);
+      ops += n * static_cast<int64_t>(count);
+      accumulate(a + (o_lo - cb), n, s, o_lo, e, count);
     }
   }
   return ops;
@@ -253,11 +261,14 @@ int64_t linear_events(int64_t in, const Synapses& s, const int32_t* x, const map
   if (width <= 0) return 0;
   for (int64_t r = p0; r < p1; ++r) {
     const int32_t* xr = x + r * in;
-    events.clear();
-    for (int64_t k = m.fan_in_begin; k < m.fan_in_end; ++k)
-      if (xr[k] != 0) events.push_back({k * s.out, xr[k]});
-    ops += width * static_cast<int64_t>(events.size());
-    accumulate(buf + (r - p0) * width, width, s, cb, events);
+    SynapseEvent* e = event_space(events, m.fan_in_end - m.fan_in_begin);
+    size_t count = 0;
+    for (int64_t k = m.fan_in_begin; k < m.fan_in_end; ++k) {
+      e[count] = {k * s.out, xr[k]};
+      count += xr[k] != 0;
+    }
+    ops += width * static_cast<int64_t>(count);
+    accumulate(buf + (r - p0) * width, width, s, cb, e, count);
   }
   return ops;
 }
