@@ -98,7 +98,7 @@ const SimLayer& largest_sim_layer() {
     }
     const mapping::Layer& info = p.map.layers[static_cast<size_t>(s.layer)];
     const ir::Node& main = p.graph.nodes[static_cast<size_t>(info.main_node)];
-    s.groups = sim::soma_groups(p.map, s.layer, sim::synaptic_fan_in(p.graph, main));
+    s.groups = sim::soma_groups(p.map, s.layer, sim::synaptic_fan_in(p.graph, main, p.stored_weights));
     ir::RunOptions options;
     options.precision = ir::Precision::f64;
     options.keep.insert(p.graph.value(main.inputs.at(0)).name);
@@ -113,7 +113,7 @@ const SimLayer& largest_sim_layer() {
 void BM_SimSynapticLayer_TinyLargest(benchmark::State& state) {
   const runtime::Program& p = bench::tiny_program();
   const SimLayer& s = largest_sim_layer();
-  const sim::LayerView view{p.graph, p.map, s.layer, s.groups, p.profile};
+  const sim::LayerView view{p.graph, p.map, s.layer, s.groups, p.profile, p.stored_weights};
   const mapping::Layer& info = view.info();
   ir::NodeStats stats;
   for (auto _ : state) {
