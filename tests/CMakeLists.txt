@@ -41,11 +41,26 @@ add_test(NAME op_registry_record_missing_a_field_does_not_compile
 set_tests_properties(op_registry_record_missing_a_field_does_not_compile PROPERTIES
                      PASS_REGULAR_EXPRESSION "Given<ir::ScaleFlow>")
 
+# The paper-sized synthetic libero checkpoint (seed 1, fused SIE form), made once for the tests
+# that read it (a ctest fixture: selecting one of them runs this first) and removed after them.
+set(libero_seed1 ${CMAKE_CURRENT_BINARY_DIR}/libero-seed1.safetensors)
+add_test(NAME libero_checkpoint_seed1
+         COMMAND $<TARGET_FILE:neurotile> init-checkpoint --model libero --seed 1 --sie-form fused
+                 -o ${libero_seed1})
+add_test(NAME libero_checkpoint_seed1_removed COMMAND ${CMAKE_COMMAND} -E rm -f ${libero_seed1})
+set_tests_properties(libero_checkpoint_seed1 PROPERTIES FIXTURES_SETUP libero_seed1
+                     LABELS heavy TIMEOUT 900 COST 40)
+set_tests_properties(libero_checkpoint_seed1_removed PROPERTIES FIXTURES_CLEANUP libero_seed1
+                     LABELS heavy)
+
 # The simulator bit for bit against the fixed-point interpreter on the paper-sized model.
 add_test(NAME simulate_libero_bit_exact
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sim/libero_bit_exact.sh $<TARGET_FILE:neurotile>
-                 ${CMAKE_CURRENT_BINARY_DIR}/libero-bit-exact)
-set_tests_properties(simulate_libero_bit_exact PROPERTIES LABELS heavy TIMEOUT 1800)
+                 ${libero_seed1} ${CMAKE_CURRENT_BINARY_DIR}/libero-bit-exact)
+# COST: ctest starts the costliest tests first, so the longest ones are not left to the end of a
+# parallel run; figures from a measured run (seconds), used until ctest has its own.
+set_tests_properties(simulate_libero_bit_exact PROPERTIES LABELS heavy TIMEOUT 1800 COST 90
+                     FIXTURES_REQUIRED libero_seed1)
 
 # The PyTorch twin's own tests, and the twin against the float interpreter (models/torch/).
 find_program(DEBIAN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
@@ -60,12 +75,17 @@ if(DEBIAN_PYTHON)
   endforeach()
   add_test(NAME torch_cross_check_tiny_f32_teacher_forced
            COMMAND ${cross_check} --model tiny --seed 1 --precision f32)
+  # The checkpoint init-checkpoint --model libero --seed 1 --sie-form fused writes (the fixture).
   add_test(NAME torch_cross_check_libero_f64
-           COMMAND ${cross_check} --model libero --seed 1 --precision f64 --sie-form fused)
+           COMMAND ${cross_check} --model libero --seed 1 --precision f64 --sie-form fused
+                   --checkpoint ${libero_seed1})
+  set_tests_properties(torch_cross_check_libero_f64 PROPERTIES FIXTURES_REQUIRED libero_seed1
+                       COST 50)
   add_test(NAME torch_cross_check_libero_f32_teacher_forced
            COMMAND ${cross_check} --model libero --seed 2 --precision f32 --sie-form fused)
   set_tests_properties(torch_cross_check_libero_f64 torch_cross_check_libero_f32_teacher_forced
                        PROPERTIES LABELS heavy TIMEOUT 1200)
+  set_tests_properties(torch_cross_check_libero_f32_teacher_forced PROPERTIES COST 50)
   set_tests_properties(torch_twin_unittests PROPERTIES TIMEOUT 600)
   # One BLAS thread per test (OpenBLAS, tools/setup.sh): `ctest -j2` already runs two tests on the
   # two cores, and a twin's numbers then do not depend on the machine's core count.
