@@ -6,7 +6,10 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <cmath>
+#include <cstring>
 #include <fstream>
+#include <future>
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -19,6 +22,7 @@
 #include "compiler/frontend/safetensors_element_codec.h"
 #include "ir/atomic_file.h"
 #include "ir/error.h"
+#include "ir/kernels/parallel.h"
 
 namespace frontend {
 namespace {
@@ -234,6 +238,94 @@ void check_utf8(const std::string& path, const std::string& what, const std::str
   }
 }
 
+// One piece of a tensor's data, at most kChunkBytes once encoded.
+struct Segment {
+  const std::string* key;
+  const ir::Tensor* tensor;
+  size_t first;
+  size_t count;
+  size_t at;  // byte offset in its batch
+};
+
+// Encodes one segment; throws naming the first value the dtype cannot hold.
+void encode_segment(const std::string& prefix, const Segment& s, unsigned char* out) {
+  const ir::DType dtype = s.tensor->dtype;
+  const double* values = s.tensor->data.data() + s.first;
+  if (dtype == ir::DType::f32) {
+    // The common case inline: float32 bits, little-endian like every x86-64 and ARM host we
+    // build for; encode_element is only asked about a value that overflows.
+    bool overflow = false;
+    for (size_t i = 0; i < s.count; ++i) {
+      const auto f = static_cast<float>(values[i]);
+      overflow |= std::isinf(f) && std::isfinite(values[i]);
+      uint32_t bits;
+      std::memcpy(&bits, &f, sizeof bits);
+      for (int b = 0; b < 4; ++b) out[4 * i + b] = static_cast<unsigned char>(bits >> (8 * b));
+    }
+    if (!overflow) return;
+  }
+  const auto element_bytes = static_cast<size_t>(ir::dtype_bytes(dtype));
+  for (size_t i = 0; i < s.count; ++i) {
+    const std::string problem = encode_element(dtype, values[i], out + i * element_bytes);
+    if (!problem.empty())
+      throw ir::Error(fmt::format("{}tensor '{}' ({}): value {} at flat index {} {}", prefix,
+                                  *s.key, ir::dtype_name(dtype), values[i], s.first + i, problem));
+  }
+}
+
+// The tensors' bytes in key order. Batches of segments are encoded on every core into one of two
+// buffers while a second thread writes the other, so encoding overlaps the copy into the file;
+// the bytes are the same as encoding element by element in order, and the error reported is the
+// first bad value in file order.
+void write_data_section(const std::string& prefix, const std::map<std::string, ir::Tensor>& tensors,
+                        std::ostream& out) {
+  constexpr size_t kBatchBytes = size_t{32} << 20;
+  std::vector<std::vector<Segment>> batches(1);
+  size_t batch_bytes = 0;
+  for (const auto& [key, tensor] : tensors) {
+    const auto element_bytes = static_cast<size_t>(ir::dtype_bytes(tensor.dtype));
+    const size_t per_chunk = static_cast<size_t>(kChunkBytes) / element_bytes;
+    for (size_t first = 0; first < tensor.data.size(); first += per_chunk) {
+      const size_t n = std::min(per_chunk, tensor.data.size() - first);
+      if (batch_bytes + n * element_bytes > kBatchBytes && !batches.back().empty()) {
+        batches.emplace_back();
+        batch_bytes = 0;
+      }
+      batches.back().push_back({&key, &tensor, first, n, batch_bytes});
+      batch_bytes += n * element_bytes;
+    }
+  }
+  std::vector<unsigned char> buffers[2];
+  std::future<void> writing;
+  const auto finish_writing = [&] {
+    if (writing.valid()) writing.get();
+  };
+  try {
+    for (size_t b = 0; b < batches.size(); ++b) {
+      const std::vector<Segment>& batch = batches[b];
+      if (batch.empty()) continue;
+      std::vector<unsigned char>& buffer = buffers[b % 2];
+      const Segment& last = batch.back();
+      buffer.resize(last.at + last.count * static_cast<size_t>(ir::dtype_bytes(last.tensor->dtype)));
+      ir::kernels::parallel_tasks(static_cast<int64_t>(batch.size()),
+                                  static_cast<double>(buffer.size()),
+                                  ir::kernels::parallel_workers(), [&](int64_t i, int) {
+        const Segment& s = batch[static_cast<size_t>(i)];
+        encode_segment(prefix, s, buffer.data() + s.at);
+      });
+      finish_writing();  // the previous batch, from the other buffer
+      writing = std::async(std::launch::async, [&out, &buffer] {
+        out.write(reinterpret_cast<const char*>(buffer.data()),
+                  static_cast<std::streamsize>(buffer.size()));
+      });
+    }
+  } catch (...) {
+    finish_writing();
+    throw;
+  }
+  finish_writing();
+}
+
 }  // namespace
 
 Checkpoint read_safetensors(const std::string& path) {
@@ -319,24 +411,7 @@ void write_safetensors(const std::string& path, const std::map<std::string, ir::
     for (int i = 0; i < 8; ++i) length_bytes[i] = static_cast<unsigned char>(text.size() >> (8 * i));
     out.write(reinterpret_cast<const char*>(length_bytes), 8);
     out.write(text.data(), static_cast<std::streamsize>(text.size()));
-    std::vector<unsigned char> chunk;
-    for (const auto& [key, tensor] : tensors) {
-      const auto element_bytes = static_cast<size_t>(ir::dtype_bytes(tensor.dtype));
-      const size_t per_chunk = static_cast<size_t>(kChunkBytes) / element_bytes;
-      for (size_t first = 0; first < tensor.data.size(); first += per_chunk) {
-        const size_t n = std::min(per_chunk, tensor.data.size() - first);
-        chunk.resize(n * element_bytes);
-        for (size_t i = 0; i < n; ++i) {
-          const std::string problem =
-              encode_element(tensor.dtype, tensor.data[first + i], chunk.data() + i * element_bytes);
-          if (!problem.empty())
-            throw ir::Error(fmt::format("{}tensor '{}' ({}): value {} at flat index {} {}", prefix,
-                                        key, ir::dtype_name(tensor.dtype), tensor.data[first + i],
-                                        first + i, problem));
-        }
-        out.write(reinterpret_cast<const char*>(chunk.data()), static_cast<std::streamsize>(chunk.size()));
-      }
-    }
+    write_data_section(prefix, tensors, out);
   });
 }
 

@@ -164,11 +164,10 @@ SyntheticCheckpoint make_synthetic_checkpoint(const ModelConfig& config, uint64_
   SyntheticCheckpoint out;
   if (progress) progress("measuring firing rates", 0, 1);
   out.firing = measure_firing(graph, inputs);
-  for (auto& [key, tensor] : params.tensors()) {
-    ir::Tensor t = tensor;
-    t.data = graph.param(key).data;
-    out.tensors.emplace(key, std::move(t));
-  }
+  // The graph dies here, so its values move into the checkpoint (in checkpoint shapes).
+  for (const auto& [key, made] : params.made())
+    out.tensors.emplace(key, ir::Tensor{made.shape, made.dtype,
+                                        std::move(graph.params.at(key).data)});
   out.metadata["format"] = "neurotile-vla-1";
   out.metadata["config"] = config.json_text;
   out.metadata["seed"] = std::to_string(seed);

@@ -113,17 +113,14 @@ bool SyntheticParams::has(const std::string& key) const {
 }
 
 ir::Tensor SyntheticParams::take(const std::string& key, const ir::Shape& shape, ParamRole role) {
-  auto it = tensors_.find(key);
-  if (it != tensors_.end()) {
-    if (it->second.shape != shape)
-      throw ir::Error("synthetic weight '" + key + "' requested as " + ir::shape_string(shape) +
-                      " and as " + ir::shape_string(it->second.shape));
-    return it->second;
-  }
+  auto it = made_.find(key);
+  if (it != made_.end() && it->second.shape != shape)
+    throw ir::Error("synthetic weight '" + key + "' requested as " + ir::shape_string(shape) +
+                    " and as " + ir::shape_string(it->second.shape));
   ir::Tensor t = make(key, shape, role);
   // Stored as float32 numbers, as a trained checkpoint would be.
   for (double& v : t.data) v = static_cast<double>(static_cast<float>(v));
-  tensors_.emplace(key, t);
+  if (it == made_.end()) made_.emplace(key, ir::Tensor{t.shape, t.dtype, {}});
   return t;
 }
 

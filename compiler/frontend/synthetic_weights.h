@@ -38,16 +38,17 @@ class SyntheticParams : public ParamSource {
   ir::Tensor take(const std::string& key, const ir::Shape& shape, ParamRole role) override;
   bool has(const std::string& key) const override;
 
-  // Every tensor made so far, in checkpoint shapes.
-  const std::map<std::string, ir::Tensor>& tensors() const { return tensors_; }
-  std::map<std::string, ir::Tensor>& tensors() { return tensors_; }
+  // Every tensor made so far, in checkpoint shapes, with its shape and dtype but no data: the
+  // values went to the caller of take (a model's weights are a gigabyte of doubles, so they are
+  // not kept twice). A key taken again is made again, from its own stream: the same values.
+  const std::map<std::string, ir::Tensor>& made() const { return made_; }
 
  private:
   ir::Tensor make(const std::string& key, const ir::Shape& shape, ParamRole role);
 
   uint64_t seed_;
   bool sie_training_form_;
-  std::map<std::string, ir::Tensor> tensors_;
+  std::map<std::string, ir::Tensor> made_;  // shapes and dtypes only
 };
 
 // A randomised Hadamard matrix of order n (random row signs, random column signs, columns
