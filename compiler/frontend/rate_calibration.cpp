@@ -10,6 +10,7 @@
 #include "ir/cost.h"
 #include "ir/kernels/attention.h"
 #include "ir/kernels/neurons.h"
+#include "ir/kernels/parallel.h"
 
 namespace frontend {
 namespace {
@@ -22,6 +23,15 @@ using ir::ValueId;
 
 constexpr double kDefaultTarget = 0.10;
 constexpr double kDenseAttentionTarget = 0.25;
+// Runs f(i) for i in [0, count) on every core. The calibration's runs are independent (each has
+// its own interpreter and scratch state), and what they return are event and capacity counts,
+// whole numbers that sum exactly in any order; kernels inside run on the calling thread.
+template <class F>
+void for_each_run(size_t count, const F& f) {
+  ir::kernels::parallel_tasks(static_cast<int64_t>(count), 1e12, ir::kernels::parallel_workers(),
+                              [&](int64_t i, int) { f(static_cast<size_t>(i)); });
+}
+
 // A value population driven harder than this to make its attention output fire would be
 // saturated itself: its gain stops there.
 constexpr double kValueRateCap = 0.35;
@@ -292,25 +302,30 @@ std::vector<PlanRun> plan_runs(const Graph& g, const Plan& plan,
 void plan_rate(const Graph& g, const Plan& plan, double gn, std::vector<ir::Interpreter*>& runs,
                std::vector<PlanRun>& state, double& events, double& capacity) {
   const Node& neuron = g.nodes[static_cast<size_t>(plan.neuron)];
-  for (size_t i = 0; i < runs.size(); ++i) {
+  std::vector<double> run_events(runs.size(), 0.0), run_capacity(runs.size(), 0.0);
+  for_each_run(runs.size(), [&](size_t i) {
     ir::Interpreter* r = runs[i];
     PlanRun& pr = state[i];
     if (!plan.routed) {
       const Trace& input = r->value(neuron.inputs[0]);
-      events += pr.neuron.events(input, gn);
-      capacity += pr.neuron.capacity(input);
-      continue;
+      run_events[i] = pr.neuron.events(input, gn);
+      run_capacity[i] = pr.neuron.capacity(input);
+      return;
     }
     if (pr.product) {
       const Trace& routed = pr.product->at_gain(gn);
-      events += pr.neuron.events(routed, 1.0);
-      capacity += pr.neuron.capacity(routed);
-      continue;
+      run_events[i] = pr.neuron.events(routed, 1.0);
+      run_capacity[i] = pr.neuron.capacity(routed);
+      return;
     }
     double v_events = 0, v_capacity = 0;
     const Trace spikes = value_spikes(g, plan, r, gn, v_events, v_capacity);
     simulate_neuron(g, neuron, recompute_sv(g, *plan.sv, r->value(plan.sv->inputs[0]), spikes),
-                    1.0, events, capacity);
+                    1.0, run_events[i], run_capacity[i]);
+  });
+  for (size_t i = 0; i < runs.size(); ++i) {
+    events += run_events[i];
+    capacity += run_capacity[i];
   }
 }
 
@@ -318,11 +333,14 @@ double value_rate_gain(const Plan& plan, double rate,
                        std::vector<ir::Interpreter*>& runs, const std::vector<PlanRun>& state) {
   return solve_gain(
       [&](double gn) {
+        std::vector<double> run_events(runs.size(), 0.0);
+        for_each_run(runs.size(), [&](size_t i) {
+          run_events[i] = state[i].value_neuron->events(runs[i]->value(plan.v_neuron->inputs[0]), gn);
+        });
         double events = 0, capacity = 0;
         for (size_t i = 0; i < runs.size(); ++i) {
-          const Trace& input = runs[i]->value(plan.v_neuron->inputs[0]);
-          events += state[i].value_neuron->events(input, gn);
-          capacity += state[i].value_neuron->capacity(input);
+          events += run_events[i];
+          capacity += state[i].value_neuron->capacity(runs[i]->value(plan.v_neuron->inputs[0]));
         }
         return rate_of(events, capacity);
       },

@@ -11,6 +11,7 @@
 #include "input/observation.h"
 #include "ir/cost.h"
 #include "ir/error.h"
+#include "ir/kernels/parallel.h"
 
 namespace frontend {
 namespace {
@@ -35,6 +36,15 @@ void accumulate_channel_stats(const ir::Trace& x, int64_t axis, std::vector<doub
         }
     count += static_cast<double>(outer * inner);
   }
+}
+
+// Runs f(i) for i in [0, count) on every core: one observation per core, each with its own
+// interpreter, whose kernels then run on that observation's thread (the same numbers as on
+// any number of threads: ir/kernels/parallel.h).
+template <class F>
+void for_each_observation(size_t count, const F& f) {
+  ir::kernels::parallel_tasks(static_cast<int64_t>(count), 1e12, ir::kernels::parallel_workers(),
+                              [&](int64_t i, int) { f(static_cast<size_t>(i)); });
 }
 
 const ir::Value* input_named(const ir::Graph& graph, const std::string& name) {
@@ -121,22 +131,26 @@ void calibrate_batchnorm(ir::Graph& graph, const std::vector<ir::Inputs>& inputs
         v.data[c] = static_cast<double>(static_cast<float>(var > 1e-8 ? var : 1.0));
       }
     }
-    for (const auto& run : runs) run->run_node(i);
+    for_each_observation(runs.size(), [&](size_t o) { runs[o]->run_node(i); });
     if (progress && (i % 64 == 0 || i + 1 == total)) progress("calibrating", i + 1, total);
   }
 }
 
 std::vector<LayerFiring> measure_firing(const ir::Graph& graph,
                                         const std::vector<ir::Inputs>& inputs) {
+  // Only the firing rates are kept of each run.
+  std::vector<std::vector<double>> rates(inputs.size());
+  for_each_observation(inputs.size(), [&](size_t o) {
+    ir::RunResult result = ir::run(graph, inputs[o], ir::RunOptions{});
+    for (const ir::NodeStats& stats : result.node_stats) rates[o].push_back(stats.firing_rate);
+  });
   std::vector<LayerFiring> firing;
   for (size_t o = 0; o < inputs.size(); ++o) {
-    ir::RunOptions options;
-    const ir::RunResult result = ir::run(graph, inputs[o], options);
     size_t layer = 0;
     for (size_t i = 0; i < graph.nodes.size(); ++i) {
       const ir::Node& node = graph.nodes[i];
       if (node.op != ir::Op::lif && node.op != ir::Op::multispike) continue;
-      const double rate = result.node_stats[i].firing_rate;
+      const double rate = rates[o][i];
       if (o == 0) {
         firing.push_back({graph.value(node.outputs[0]).name, node.module, ir::op_name(node.op),
                           0.0, rate, rate});
