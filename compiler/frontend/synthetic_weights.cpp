@@ -40,19 +40,35 @@ double box_muller(uint64_t first, uint64_t second) {
 
 void Random::fill_normal(double scale, double* out, int64_t n) {
   constexpr int64_t kChunk = int64_t{1} << 16;  // draws per task
-  std::vector<uint64_t> bits;
-  for (int64_t start = 0; start < n; start += kChunk * 8) {
-    const int64_t count = std::min(kChunk * 8, n - start);
-    bits.resize(static_cast<size_t>(2 * count));
-    for (uint64_t& b : bits) b = engine_();
-    const int64_t tasks = (count + kChunk - 1) / kChunk;
+  constexpr int64_t kBatch = kChunk * 8;        // draws whose engine outputs are made at once
+  // The engine runs one batch ahead: task 0 of each batch's tasks draws the next batch's engine
+  // outputs into the other buffer while the remaining tasks transform this batch, so the engine
+  // (the only part in order) and the transforms share the cores. The engine still makes every
+  // output in order, one batch after another.
+  std::vector<uint64_t> bits[2];
+  const auto draw = [&](int64_t start, std::vector<uint64_t>& into) {
+    into.resize(static_cast<size_t>(2 * std::min(kBatch, n - start)));
+    for (uint64_t& b : into) b = engine_();
+  };
+  if (n > 0) draw(0, bits[0]);
+  for (int64_t start = 0, batch = 0; start < n; start += kBatch, ++batch) {
+    const int64_t count = std::min(kBatch, n - start);
+    const std::vector<uint64_t>& now = bits[batch % 2];
+    std::vector<uint64_t>& next = bits[(batch + 1) % 2];
+    const bool more = start + kBatch < n;
+    const int64_t first_transform = more ? 1 : 0;
+    const int64_t tasks = first_transform + (count + kChunk - 1) / kChunk;
     // Each transform costs about as much as a few tens of multiply-adds.
     ir::kernels::parallel_tasks(tasks, 30.0 * static_cast<double>(count),
                                 ir::kernels::parallel_workers(), [&](int64_t task, int) {
-      const int64_t lo = task * kChunk, hi = std::min(count, lo + kChunk);
+      if (task < first_transform) {
+        draw(start + kBatch, next);
+        return;
+      }
+      const int64_t lo = (task - first_transform) * kChunk, hi = std::min(count, lo + kChunk);
       for (int64_t i = lo; i < hi; ++i)
-        out[start + i] = scale * box_muller(bits[static_cast<size_t>(2 * i)],
-                                            bits[static_cast<size_t>(2 * i + 1)]);
+        out[start + i] = scale * box_muller(now[static_cast<size_t>(2 * i)],
+                                            now[static_cast<size_t>(2 * i + 1)]);
     });
   }
 }

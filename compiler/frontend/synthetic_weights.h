@@ -21,7 +21,8 @@ class Random {
   double uniform(double lo, double hi);    // [lo, hi)
   double normal();                         // N(0, 1), Box-Muller
   // n draws of scale · normal(), the same numbers in the same order as n calls; the engine runs
-  // on this thread and the Box-Muller transforms (the logarithms and cosines) on all cores.
+  // in order one batch ahead, beside the Box-Muller transforms (the logarithms and cosines) of
+  // the batch before, which run on all cores.
   void fill_normal(double scale, double* out, int64_t n);
   uint64_t below(uint64_t n);              // [0, n)
 
