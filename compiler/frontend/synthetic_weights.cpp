@@ -1,5 +1,6 @@
 #include "compiler/frontend/synthetic_weights.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <vector>
@@ -134,8 +135,18 @@ ir::Tensor SyntheticParams::take(const std::string& key, const ir::Shape& shape,
     throw ir::Error("synthetic weight '" + key + "' requested as " + ir::shape_string(shape) +
                     " and as " + ir::shape_string(it->second.shape));
   ir::Tensor t = make(key, shape, role);
-  // Stored as float32 numbers, as a trained checkpoint would be.
-  for (double& v : t.data) v = static_cast<double>(static_cast<float>(v));
+  // Stored as float32 numbers, as a trained checkpoint would be (rounded on every core: each
+  // value alone).
+  constexpr int64_t kChunk = int64_t{1} << 18;
+  const auto size = static_cast<int64_t>(t.data.size());
+  ir::kernels::parallel_tasks((size + kChunk - 1) / kChunk, static_cast<double>(size),
+                              ir::kernels::parallel_workers(), [&](int64_t task, int) {
+    const int64_t hi = std::min(size, (task + 1) * kChunk);
+    for (int64_t i = task * kChunk; i < hi; ++i) {
+      double& v = t.data[static_cast<size_t>(i)];
+      v = static_cast<double>(static_cast<float>(v));
+    }
+  });
   if (it == made_.end()) made_.emplace(key, ir::Tensor{t.shape, t.dtype, {}});
   return t;
 }

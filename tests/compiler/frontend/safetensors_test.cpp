@@ -293,6 +293,46 @@ TEST_F(SafetensorsTest, TensorsLargerThanOneReadChunkRoundTrip) {
   EXPECT_EQ(read.tensors.at("d").data, doubles);
 }
 
+TEST_F(SafetensorsTest, DataSpanningSeveralEncodingBatchesIsWrittenElementByElementInKeyOrder) {
+  // 80 MiB of float32 over three tensors: more than two of the writer's 32 MiB batches, with
+  // tensor and chunk boundaries inside them; every value's bytes land at its own offset.
+  std::map<std::string, ir::Tensor> tensors;
+  const std::vector<std::pair<std::string, size_t>> sizes = {
+      {"a", 9000001}, {"b", 262143}, {"c", 11709856}};
+  for (const auto& [key, n] : sizes) {
+    std::vector<double> values(n);
+    for (size_t i = 0; i < n; ++i)
+      values[i] = std::ldexp(static_cast<double>((i * 2654435761u) % 1000003) - 500000.5, -7) +
+                  std::ldexp(1.0, -40) * static_cast<double>(key[0]);
+    tensors.emplace(key, tensor({static_cast<int64_t>(n)}, values));
+  }
+  write_safetensors(file("batches.safetensors"), tensors);
+  const std::string bytes = read_bytes(file("batches.safetensors"));
+  uint64_t header = 0;
+  for (int i = 7; i >= 0; --i) header = (header << 8) | static_cast<unsigned char>(bytes[i]);
+  size_t at = 8 + header;
+  for (const auto& [key, t] : tensors)
+    for (size_t i = 0; i < t.data.size(); ++i, at += 4) {
+      const auto f = static_cast<float>(t.data[i]);
+      uint32_t bits;
+      std::memcpy(&bits, &f, 4);
+      uint32_t stored = 0;
+      for (int b = 3; b >= 0; --b) stored = (stored << 8) | static_cast<unsigned char>(bytes[at + b]);
+      if (stored != bits) FAIL() << "tensor '" << key << "' element " << i;
+    }
+  EXPECT_EQ(at, bytes.size());
+}
+
+TEST_F(SafetensorsTest, WriterNamesTheFirstBadValueInFileOrderWhenSeveralBatchesHoldOne) {
+  // Overflowing float32 values in the second and third batches: the second's is reported.
+  std::vector<double> values(20000000, 1.0);
+  values[9000000] = 1e300;
+  values[17000000] = -1e300;
+  expect_write_error(file("w.safetensors"), {{"w", tensor({20000000}, values)}},
+                     {"'w'", "flat index 9000000", "store the tensor as F64"});
+  EXPECT_TRUE(fs::is_empty(dir_));
+}
+
 // --- Python's reference layout --------------------------------------------------------------
 
 // Writes files the way the reference safetensors writer lays them out (data ordered by the
