@@ -415,20 +415,21 @@ double calibrate_neuron(Graph& g, int32_t index, std::vector<ir::Interpreter*>& 
   // The views' values downstream of the weights were computed with the old weights: scale
   // them, and recompute what a routed neuron reads.
   scale_params(g, g.nodes[static_cast<size_t>(plan->chain.adjustable)], gain);
+  // Each run's values alone, so the runs go in parallel.
   for (const Plan& p : plans) {
-    for (ir::Interpreter* r : runs)
+    for_each_run(runs.size(), [&](size_t i) {
+      ir::Interpreter* r = runs[i];
       for (ValueId v : p.chain.values)
         if (r->ready(v)) scale_trace(r->mutable_value(v), gain);
-    if (!p.routed) continue;
-    // The value spikes and S V downstream of the scaled weights, recomputed.
-    const ValueId u = g.nodes[static_cast<size_t>(p.neuron)].inputs[0];
-    for (ir::Interpreter* r : runs) {
+      if (!p.routed) return;
+      // The value spikes and S V downstream of the scaled weights, recomputed.
+      const ValueId u = g.nodes[static_cast<size_t>(p.neuron)].inputs[0];
       double ignored_events = 0, ignored_capacity = 0;
       const Trace spikes = value_spikes(g, p, r, 1.0, ignored_events, ignored_capacity);
       Trace routed = recompute_sv(g, *p.sv, r->value(p.sv->inputs[0]), spikes);
       for (const Node* op : p.layout) routed = relayout(g, *op, std::move(routed));
       r->mutable_value(u) = std::move(routed);
-    }
+    });
   }
   return gain;
 }
