@@ -1,5 +1,6 @@
 #include "compiler/frontend/synthetic_weights.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <vector>
@@ -40,19 +41,35 @@ double box_muller(uint64_t first, uint64_t second) {
 
 void Random::fill_normal(double scale, double* out, int64_t n) {
   constexpr int64_t kChunk = int64_t{1} << 16;  // draws per task
-  std::vector<uint64_t> bits;
-  for (int64_t start = 0; start < n; start += kChunk * 8) {
-    const int64_t count = std::min(kChunk * 8, n - start);
-    bits.resize(static_cast<size_t>(2 * count));
-    for (uint64_t& b : bits) b = engine_();
-    const int64_t tasks = (count + kChunk - 1) / kChunk;
+  constexpr int64_t kBatch = kChunk * 8;        // draws whose engine outputs are made at once
+  // The engine runs one batch ahead: task 0 of each batch's tasks draws the next batch's engine
+  // outputs into the other buffer while the remaining tasks transform this batch, so the engine
+  // (the only part in order) and the transforms share the cores. The engine still makes every
+  // output in order, one batch after another.
+  std::vector<uint64_t> bits[2];
+  const auto draw = [&](int64_t start, std::vector<uint64_t>& into) {
+    into.resize(static_cast<size_t>(2 * std::min(kBatch, n - start)));
+    for (uint64_t& b : into) b = engine_();
+  };
+  if (n > 0) draw(0, bits[0]);
+  for (int64_t start = 0, batch = 0; start < n; start += kBatch, ++batch) {
+    const int64_t count = std::min(kBatch, n - start);
+    const std::vector<uint64_t>& now = bits[batch % 2];
+    std::vector<uint64_t>& next = bits[(batch + 1) % 2];
+    const bool more = start + kBatch < n;
+    const int64_t first_transform = more ? 1 : 0;
+    const int64_t tasks = first_transform + (count + kChunk - 1) / kChunk;
     // Each transform costs about as much as a few tens of multiply-adds.
     ir::kernels::parallel_tasks(tasks, 30.0 * static_cast<double>(count),
                                 ir::kernels::parallel_workers(), [&](int64_t task, int) {
-      const int64_t lo = task * kChunk, hi = std::min(count, lo + kChunk);
+      if (task < first_transform) {
+        draw(start + kBatch, next);
+        return;
+      }
+      const int64_t lo = (task - first_transform) * kChunk, hi = std::min(count, lo + kChunk);
       for (int64_t i = lo; i < hi; ++i)
-        out[start + i] = scale * box_muller(bits[static_cast<size_t>(2 * i)],
-                                            bits[static_cast<size_t>(2 * i + 1)]);
+        out[start + i] = scale * box_muller(now[static_cast<size_t>(2 * i)],
+                                            now[static_cast<size_t>(2 * i + 1)]);
     });
   }
 }
@@ -113,17 +130,24 @@ bool SyntheticParams::has(const std::string& key) const {
 }
 
 ir::Tensor SyntheticParams::take(const std::string& key, const ir::Shape& shape, ParamRole role) {
-  auto it = tensors_.find(key);
-  if (it != tensors_.end()) {
-    if (it->second.shape != shape)
-      throw ir::Error("synthetic weight '" + key + "' requested as " + ir::shape_string(shape) +
-                      " and as " + ir::shape_string(it->second.shape));
-    return it->second;
-  }
+  auto it = made_.find(key);
+  if (it != made_.end() && it->second.shape != shape)
+    throw ir::Error("synthetic weight '" + key + "' requested as " + ir::shape_string(shape) +
+                    " and as " + ir::shape_string(it->second.shape));
   ir::Tensor t = make(key, shape, role);
-  // Stored as float32 numbers, as a trained checkpoint would be.
-  for (double& v : t.data) v = static_cast<double>(static_cast<float>(v));
-  tensors_.emplace(key, t);
+  // Stored as float32 numbers, as a trained checkpoint would be (rounded on every core: each
+  // value alone).
+  constexpr int64_t kChunk = int64_t{1} << 18;
+  const auto size = static_cast<int64_t>(t.data.size());
+  ir::kernels::parallel_tasks((size + kChunk - 1) / kChunk, static_cast<double>(size),
+                              ir::kernels::parallel_workers(), [&](int64_t task, int) {
+    const int64_t hi = std::min(size, (task + 1) * kChunk);
+    for (int64_t i = task * kChunk; i < hi; ++i) {
+      double& v = t.data[static_cast<size_t>(i)];
+      v = static_cast<double>(static_cast<float>(v));
+    }
+  });
+  if (it == made_.end()) made_.emplace(key, ir::Tensor{t.shape, t.dtype, {}});
   return t;
 }
 
