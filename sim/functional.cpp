@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "ir/error.h"
+#include "ir/kernels/parallel.h"
 #include "sim/functional_counting.h"
 #include "sim/functional_exchange.h"
 #include "sim/functional_synaptic.h"
@@ -41,9 +42,33 @@ class Executor {
   FunctionalResult run(const ir::Inputs& inputs) {
     bind(inputs);
     const auto total = static_cast<int64_t>(p_.schedule.size());
-    for (int64_t i = 0; i < total; ++i) {
-      run_layer(p_.schedule[static_cast<size_t>(i)].layer);
-      if (options_.progress) options_.progress("functional", i + 1, total);
+    const int workers = ir::kernels::parallel_workers();
+    for (int64_t i = 0; i < total;) {
+      // A layer and the next one in the schedule run side by side when the second reads nothing
+      // the first computes (the two views of the vision encoder): each computes into its own
+      // traces and slices, and they are stored in schedule order, so the results are the same
+      // as one after the other.
+      std::vector<Prepared> batch;
+      batch.push_back(prepare(p_.schedule[static_cast<size_t>(i)].layer));
+      if (workers > 1 && i + 1 < total &&
+          independent(batch[0], p_.schedule[static_cast<size_t>(i + 1)].layer)) {
+        try {
+          batch.push_back(prepare(p_.schedule[static_cast<size_t>(i + 1)].layer));
+        } catch (const ir::Error&) {
+          // Its error is raised when the layer comes up on its own, after this one has run.
+        }
+      }
+      std::vector<Computed> results(batch.size());
+      ir::kernels::parallel_tasks(static_cast<int64_t>(batch.size()), ir::kernels::kParallelMacs,
+                                  workers, [&](int64_t k, int) {
+                                    results[static_cast<size_t>(k)] =
+                                        compute(batch[static_cast<size_t>(k)]);
+                                  });
+      for (size_t k = 0; k < batch.size(); ++k) {
+        commit(batch[k], std::move(results[k]));
+        ++i;
+        if (options_.progress) options_.progress("functional", i, total);
+      }
     }
     // Nodes of no layer that no layer read (they still count in the interpreter's stats).
     for (size_t n = 0; n < g_.nodes.size(); ++n)
@@ -125,7 +150,19 @@ class Executor {
     }
   }
 
-  void run_layer(int32_t l) {
+  // A layer ready to compute: its checks passed, its inputs available, its slices' work reset.
+  struct Prepared {
+    int32_t layer = 0;
+    std::vector<SomaGroup> groups;
+    std::vector<const ir::Trace*> in;  // the main node's inputs
+  };
+
+  // What a layer computed: the outputs of its nodes in order (main node first).
+  struct Computed {
+    std::vector<ir::Trace> outputs;
+  };
+
+  Prepared prepare(int32_t l) {
     if (l < 0 || static_cast<size_t>(l) >= p_.map.layers.size())
       throw ir::Error("the schedule names layer " + std::to_string(l) + ", which the map does not have");
     const mapping::Layer& layer = p_.map.layers[static_cast<size_t>(l)];
@@ -144,42 +181,78 @@ class Executor {
       throw ir::Error("the schedule runs layer '" + layer.name + "' twice");
     const ir::Node& main = g_.nodes[static_cast<size_t>(main_index)];
     const bool synaptic = layer.mode != mapping::TileMode::ann;
-    const std::vector<SomaGroup> groups =
-        soma_groups(p_.map, l, synaptic ? synaptic_fan_in(g_, main, p_.stored_weights) : -1);
-    const LayerView view{g_, p_.map, l, groups, p_.profile, p_.stored_weights};
+    Prepared p;
+    p.layer = l;
+    p.groups = soma_groups(p_.map, l, synaptic ? synaptic_fan_in(g_, main, p_.stored_weights) : -1);
     const auto executions = static_cast<size_t>(std::max<int64_t>(1, layer.executions));
     for (int32_t s : layer.slices) {
       SliceWork fresh;
       fresh.phases = phase_count(p_.map.slices[static_cast<size_t>(s)], layer);
       result_.work[static_cast<size_t>(s)].assign(executions, fresh);
     }
+    for (ir::ValueId i : main.inputs) p.in.push_back(&ensure(i));
+    return p;
+  }
 
-    std::vector<const ir::Trace*> in;
-    for (ir::ValueId i : main.inputs) in.push_back(&ensure(i));
+  // Whether layer `l` can compute beside the prepared `first`: its inputs are all available
+  // (none is `first`'s or needs a node computed on demand), no node of either runs an orthogonal
+  // transform (they share the msign cache) and it has not run.
+  bool independent(const Prepared& first, int32_t l) const {
+    if (l < 0 || static_cast<size_t>(l) >= p_.map.layers.size() || l == first.layer) return false;
+    const mapping::Layer& layer = p_.map.layers[static_cast<size_t>(l)];
+    if (layer.nodes.empty() || layer.main_node < 0 ||
+        static_cast<size_t>(layer.main_node) >= g_.nodes.size() ||
+        done_[static_cast<size_t>(layer.main_node)])
+      return false;
+    for (ir::ValueId v : g_.nodes[static_cast<size_t>(layer.main_node)].inputs)
+      if (v < 0 || !ready_[static_cast<size_t>(v)]) return false;
+    for (const mapping::Layer* each : {&layer, &p_.map.layers[static_cast<size_t>(first.layer)]})
+      for (int32_t n : each->nodes)
+        if (n < 0 || static_cast<size_t>(n) >= g_.nodes.size() ||
+            g_.nodes[static_cast<size_t>(n)].op == ir::Op::orthogonal)
+          return false;
+    return true;
+  }
+
+  // Computes a prepared layer. It reads the traces of its inputs and writes only its own node
+  // stats and its slices' work, so two independent layers compute at the same time.
+  Computed compute(const Prepared& p) {
+    const int32_t l = p.layer;
+    const mapping::Layer& layer = p_.map.layers[static_cast<size_t>(l)];
+    const int32_t main_index = layer.main_node;
+    const ir::Node& main = g_.nodes[static_cast<size_t>(main_index)];
+    const bool synaptic = layer.mode != mapping::TileMode::ann;
+    const LayerView view{g_, p_.map, l, p.groups, p_.profile, p_.stored_weights};
     ir::NodeStats& main_stats = result_.node_stats[static_cast<size_t>(main_index)];
-    ir::Trace out = runs_slice_by_slice(main)
-                        ? run_synaptic_layer(view, *in.at(0), main_stats, result_.work)
-                        : run_node(g_, main_index, in, main_stats, msign_);
-    const int64_t main_steps = out.timing == ir::Timing::timed ? g_.timesteps : 1;
+    Computed c;
+    c.outputs.push_back(runs_slice_by_slice(main)
+                            ? run_synaptic_layer(view, *p.in.at(0), main_stats, result_.work)
+                            : run_node(g_, main_index, p.in, main_stats, msign_));
+    const int64_t main_steps = c.outputs[0].timing == ir::Timing::timed ? g_.timesteps : 1;
     check_executions(layer, main_steps);
     if (synaptic && !runs_slice_by_slice(main))
-      count_kernel_synapses(view, in, main_steps, result_.work);
-    count_exchanges(view, in, main_steps, exchanging_, result_.work);
-    store(main_index, std::move(out));
+      count_kernel_synapses(view, p.in, main_steps, result_.work);
+    count_exchanges(view, p.in, main_steps, exchanging_, result_.work);
     for (size_t k = 1; k < layer.nodes.size(); ++k) {
       const int32_t n = layer.nodes[k];
-      const ir::Trace* x = &traces_[static_cast<size_t>(g_.nodes[static_cast<size_t>(n)].inputs[0])];
-      ir::Trace y = run_node(g_, n, {x}, result_.node_stats[static_cast<size_t>(n)], msign_);
+      ir::Trace y = run_node(g_, n, {&c.outputs.back()}, result_.node_stats[static_cast<size_t>(n)],
+                             msign_);
       check_executions(layer, y.timing == ir::Timing::timed ? g_.timesteps : 1);
-      store(n, std::move(y));
+      c.outputs.push_back(std::move(y));
     }
-    const ir::ValueId last = g_.nodes[static_cast<size_t>(layer.nodes.back())].outputs.at(0);
-    const ir::Trace& final_out = traces_[static_cast<size_t>(last)];
+    const ir::Trace& final_out = c.outputs.back();
     if ((final_out.timing == ir::Timing::timed ? g_.timesteps : 1) != layer.executions)
       throw ir::Error("layer '" + layer.name + "' runs " + std::to_string(layer.executions) +
                       " times in the map, but its value has " +
                       std::to_string(final_out.steps.size()) + " executions; compile again");
     count_outputs(view, final_out, result_.work);
+    return c;
+  }
+
+  // Stores a computed layer's values in node order, releasing inputs after their last use.
+  void commit(const Prepared& p, Computed c) {
+    const mapping::Layer& layer = p_.map.layers[static_cast<size_t>(p.layer)];
+    for (size_t k = 0; k < layer.nodes.size(); ++k) store(layer.nodes[k], std::move(c.outputs[k]));
   }
 
   void check_executions(const mapping::Layer& layer, int64_t steps) const {
@@ -193,7 +266,8 @@ class Executor {
   const ir::Graph& g_;
   const FunctionalOptions& options_;
   std::vector<ir::Trace> traces_;
-  std::vector<bool> ready_, keep_, done_;
+  // Bytes, not std::vector<bool>: layers computing side by side read them.
+  std::vector<uint8_t> ready_, keep_, done_;
   std::vector<int64_t> uses_left_;
   std::vector<int32_t> layer_of_node_;
   std::vector<bool> exchanging_;  // per slice: it sends exchange packets (functional_exchange.h)
