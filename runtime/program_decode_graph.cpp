@@ -1,4 +1,5 @@
 // decode::graph of runtime/program_decode.h: values, nodes and the parameters from their segments.
+#include <exception>
 #include <map>
 #include <set>
 #include <string>
@@ -218,6 +219,26 @@ void read_params(const fbs::Graph& g, const fbs::Program& program, const FileVie
                       " differs from the recorded " + num(s.checksum()) + "; the file is corrupt");
   }
   const std::set<std::string> keep = stored ? synaptic_weight_keys(g) : std::set<std::string>();
+  // The params decoded into doubles, on the worker threads (each its own params); a decoding
+  // error is raised below, in param order, as a one-by-one decode would.
+  std::vector<uint8_t> kept(param_count, 0);
+  for (uint32_t p = 0; p < param_count; ++p)
+    kept[p] = keep.count(text(params->Get(p)->key())) && is_storable_integer(tensors[p].dtype);
+  std::vector<std::exception_ptr> failed(param_count);
+  ir::kernels::parallel_tasks(static_cast<int64_t>(param_count), bytes,
+                              ir::kernels::parallel_workers(), [&](int64_t i, int) {
+                                const auto p = static_cast<uint32_t>(i);
+                                if (kept[p]) return;
+                                const fbs::Param& param = *params->Get(p);
+                                const fbs::Segment& s = *segments->Get(param.segment());
+                                try {
+                                  tensors[p].data =
+                                      decode_elements(segment_bytes(file, s), tensors[p].dtype,
+                                                      s.element_count(), text(param.key()));
+                                } catch (...) {
+                                  failed[p] = std::current_exception();
+                                }
+                              });
   for (uint32_t p = 0; p < param_count; ++p) {
     const fbs::Param& param = *params->Get(p);
     const std::string key = text(param.key());
@@ -225,11 +246,11 @@ void read_params(const fbs::Graph& g, const fbs::Program& program, const FileVie
     ir::Tensor& t = tensors[p];
     if (graph.params.count(key) || (stored && stored->count(key)))
       throw ir::Error("param '" + key + "' appears twice");
-    if (keep.count(key) && is_storable_integer(t.dtype)) {
+    if (kept[p]) {
       stored->emplace(key, StoredTensor{std::move(t.shape), t.dtype, segment_bytes(file, s)});
       continue;
     }
-    t.data = decode_elements(segment_bytes(file, s), t.dtype, s.element_count(), key);
+    if (failed[p]) std::rethrow_exception(failed[p]);
     graph.params.emplace(key, std::move(t));
   }
 }

@@ -3,6 +3,8 @@
 #include <bit>
 #include <cfloat>
 #include <cmath>
+#include <cstring>
+#include <limits>
 #include <sstream>
 
 #include "ir/error.h"
@@ -144,6 +146,18 @@ std::vector<double> decode_elements(std::string_view bytes, ir::DType dtype, uin
     throw ir::Error("param '" + key + "': " + std::to_string(bytes.size()) + " bytes do not hold " +
                     std::to_string(count) + " " + ir::dtype_name(dtype) + " elements");
   std::vector<double> data(static_cast<size_t>(count));
+  if (dtype == ir::DType::f32 && std::endian::native == std::endian::little) {
+    // The common float tables (embeddings): a straight widening pass, the finiteness of all
+    // elements checked at once; a non-finite one is found and named by the loop below.
+    bool finite = true;
+    for (size_t i = 0; i < data.size(); ++i) {
+      float f;
+      std::memcpy(&f, bytes.data() + i * 4, 4);
+      finite &= std::abs(f) <= std::numeric_limits<float>::max();
+      data[i] = f;
+    }
+    if (finite) return data;
+  }
   for (size_t i = 0; i < data.size(); ++i) {
     data[i] = storage_value(get_le(bytes.data() + i * size, static_cast<int>(size)), dtype);
     if (!std::isfinite(data[i]))

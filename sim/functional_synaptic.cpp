@@ -125,17 +125,24 @@ void weight_row(const ir::Node& n, const WeightSource& w, int64_t o, int64_t tap
 // more than 16 bits.
 // [out][taps] codes transposed into table [taps][out], in blocks so that reads and writes both
 // stay in cache.
+// Each task writes its own block of table rows, so the pool splits a large table (a scattered
+// write is weighed as several multiply-adds).
 template <class W, class Code>
 void transpose_into(std::vector<W>& table, const Code* codes, int64_t out, int64_t taps) {
   table.resize(static_cast<size_t>(taps * out));
   constexpr int64_t kBlock = 32;
-  for (int64_t o0 = 0; o0 < out; o0 += kBlock)
-    for (int64_t k0 = 0; k0 < taps; k0 += kBlock)
-      for (int64_t o = o0; o < std::min(out, o0 + kBlock); ++o) {
-        const Code* row = codes + o * taps;
-        for (int64_t k = k0; k < std::min(taps, k0 + kBlock); ++k)
-          table[static_cast<size_t>(k * out + o)] = static_cast<W>(row[k]);
-      }
+  W* t = table.data();
+  const int64_t blocks = (taps + kBlock - 1) / kBlock;
+  ir::kernels::parallel_tasks(
+      blocks, 8.0 * static_cast<double>(taps * out), ir::kernels::parallel_workers(),
+      [&](int64_t b, int) {
+        const int64_t k0 = b * kBlock, k1 = std::min(taps, k0 + kBlock);
+        for (int64_t o0 = 0; o0 < out; o0 += kBlock)
+          for (int64_t o = o0; o < std::min(out, o0 + kBlock); ++o) {
+            const Code* row = codes + o * taps;
+            for (int64_t k = k0; k < k1; ++k) t[k * out + o] = static_cast<W>(row[k]);
+          }
+      });
 }
 
 void transpose_codes(const ir::Node& n, int64_t out, int64_t taps, const WeightSource& w,
