@@ -5,6 +5,10 @@
 #include <string>
 #include <type_traits>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "ir/error.h"
 #include "ir/kernels/fixed_point.h"
 #include "ir/kernels/node_run.h"
@@ -124,9 +128,8 @@ void weight_row(const ir::Node& n, const WeightSource& w, int64_t o, int64_t tap
 // The weight codes ([out][taps]) transposed into s.weight16, or s.weight32 when a code needs
 // more than 16 bits.
 // [out][taps] codes transposed into table [taps][out], in blocks so that reads and writes both
-// stay in cache.
-// Each task writes its own block of table rows, so the pool splits a large table (a scattered
-// write is weighed as several multiply-adds).
+// stay in cache. Each task writes its own block of table rows, so the pool splits a large table
+// (a scattered write is weighed as several multiply-adds).
 template <class W, class Code>
 void transpose_into(std::vector<W>& table, const Code* codes, int64_t out, int64_t taps) {
   table.resize(static_cast<size_t>(taps * out));
@@ -145,14 +148,90 @@ void transpose_into(std::vector<W>& table, const Code* codes, int64_t out, int64
       });
 }
 
+#if defined(__SSE2__)
+// Rows [o0, o0 + 16) x columns [k0, k0 + 16) of the int8 codes, transposed in registers (four
+// rounds of byte, word, dword and qword interleaves) and widened to int16 into the table; `top`
+// keeps the bytewise largest |code| seen (unsigned, so |-128| is 128).
+void transpose_block16(int16_t* table, const int8_t* codes, int64_t out, int64_t taps,
+                       int64_t o0, int64_t k0, __m128i& top) {
+  __m128i r[16], a[16], b[16], c[16];
+  for (int i = 0; i < 16; ++i) {
+    r[i] = _mm_loadu_si128(reinterpret_cast<const __m128i*>(codes + (o0 + i) * taps + k0));
+    const __m128i sign = _mm_cmpgt_epi8(_mm_setzero_si128(), r[i]);
+    top = _mm_max_epu8(top, _mm_sub_epi8(_mm_xor_si128(r[i], sign), sign));
+  }
+  for (int i = 0; i < 8; ++i) {  // a[i]: rows 2i, 2i+1 at columns 0-7; a[i + 8]: columns 8-15
+    a[i] = _mm_unpacklo_epi8(r[2 * i], r[2 * i + 1]);
+    a[i + 8] = _mm_unpackhi_epi8(r[2 * i], r[2 * i + 1]);
+  }
+  for (int h = 0; h < 2; ++h)  // b[g * 4 + i]: rows 4i..4i+3 at columns 4g..4g+3
+    for (int i = 0; i < 4; ++i) {
+      b[(2 * h) * 4 + i] = _mm_unpacklo_epi16(a[h * 8 + 2 * i], a[h * 8 + 2 * i + 1]);
+      b[(2 * h + 1) * 4 + i] = _mm_unpackhi_epi16(a[h * 8 + 2 * i], a[h * 8 + 2 * i + 1]);
+    }
+  for (int g = 0; g < 4; ++g)  // c[g * 4 + h * 2 + p]: rows 8h..8h+7 at columns 4g+2p, 4g+2p+1
+    for (int h = 0; h < 2; ++h) {
+      c[g * 4 + h * 2] = _mm_unpacklo_epi32(b[g * 4 + 2 * h], b[g * 4 + 2 * h + 1]);
+      c[g * 4 + h * 2 + 1] = _mm_unpackhi_epi32(b[g * 4 + 2 * h], b[g * 4 + 2 * h + 1]);
+    }
+  for (int g = 0; g < 4; ++g)
+    for (int p = 0; p < 2; ++p)
+      for (int q = 0; q < 2; ++q) {
+        const __m128i column = q == 0 ? _mm_unpacklo_epi64(c[g * 4 + p], c[g * 4 + 2 + p])
+                                      : _mm_unpackhi_epi64(c[g * 4 + p], c[g * 4 + 2 + p]);
+        int16_t* dst = table + (k0 + 4 * g + 2 * p + q) * out + o0;
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(dst),
+                         _mm_srai_epi16(_mm_unpacklo_epi8(column, column), 8));
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(dst + 8),
+                         _mm_srai_epi16(_mm_unpackhi_epi8(column, column), 8));
+      }
+}
+#endif
+
+// The stored 8-bit codes into a 16-bit table, returning the largest |code|: whole 16 x 16
+// blocks in registers where SSE2 is there (every x86-64), the edges element by element.
+int32_t transpose_codes8(std::vector<int16_t>& table, const int8_t* codes, int64_t out,
+                         int64_t taps) {
+#if defined(__SSE2__)
+  table.resize(static_cast<size_t>(taps * out));
+  int16_t* t = table.data();
+  const int64_t out16 = out / 16 * 16, taps16 = taps / 16 * 16;
+  const int64_t blocks = (taps + 15) / 16;
+  std::vector<int32_t> tops(static_cast<size_t>(blocks), 0);
+  ir::kernels::parallel_tasks(
+      blocks, static_cast<double>(taps * out), ir::kernels::parallel_workers(),
+      [&](int64_t blk, int) {
+        const int64_t k0 = blk * 16, k1 = std::min(taps, k0 + 16);
+        __m128i top = _mm_setzero_si128();
+        if (k0 < taps16)
+          for (int64_t o0 = 0; o0 < out16; o0 += 16)
+            transpose_block16(t, codes, out, taps, o0, k0, top);
+        alignas(16) uint8_t lanes[16];
+        _mm_store_si128(reinterpret_cast<__m128i*>(lanes), top);
+        int32_t m = 0;
+        for (uint8_t v : lanes) m = std::max<int32_t>(m, v);
+        for (int64_t k = k0; k < k1; ++k)
+          for (int64_t o = k < taps16 ? out16 : 0; o < out; ++o) {
+            const int8_t v = codes[o * taps + k];
+            t[k * out + o] = v;
+            m = std::max(m, std::abs(int32_t{v}));
+          }
+        tops[static_cast<size_t>(blk)] = m;
+      });
+  return tops.empty() ? 0 : *std::max_element(tops.begin(), tops.end());
+#else
+  int32_t top = 0;
+  for (int64_t i = 0; i < out * taps; ++i) top = std::max(top, std::abs(int32_t{codes[i]}));
+  transpose_into(table, codes, out, taps);
+  return top;
+#endif
+}
+
 void transpose_codes(const ir::Node& n, int64_t out, int64_t taps, const WeightSource& w,
                      Synapses& s) {
   if (w.stored && w.stored->dtype == ir::DType::i8) {  // the compiler's 8-bit codes, read in place
     const auto* codes = reinterpret_cast<const int8_t*>(w.stored->bytes.data());
-    int32_t top = 0;
-    for (int64_t i = 0; i < out * taps; ++i) top = std::max(top, std::abs(int32_t{codes[i]}));
-    s.max_weight = top;
-    transpose_into(s.weight16, codes, out, taps);
+    s.max_weight = transpose_codes8(s.weight16, codes, out, taps);
     return;
   }
   std::vector<int32_t> codes(static_cast<size_t>(out * taps));
