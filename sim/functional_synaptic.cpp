@@ -339,6 +339,44 @@ int64_t conv_events(const ConvShape& c, const Synapses& s, const int32_t* xp,
   return ops;
 }
 
+// A depthwise conv2d (one input and one output channel per group) on the padded code image
+// laid out [Hp][Wp][C]: per position and tap, the tap's weights of the slice's channels times
+// the pixel's codes, a loop along the channels that vectorises. Zero inputs add nothing, so the
+// sums are the event-driven ones; the synapses reached are the non-zero inputs under the taps.
+template <class Acc>
+int64_t depthwise_conv(const ConvShape& c, const Synapses& s, const int32_t* hwc,
+                       const mapping::Slice& m, int64_t p0, int64_t p1, Acc* buf) {
+  const int64_t cb = m.channel_begin, ce = m.channel_end, width = ce - cb;
+  if (width <= 0 || m.fan_in_end <= m.fan_in_begin) return 0;
+  const int64_t wp = c.wp();
+  int64_t ops = 0;
+  for (int64_t p = p0; p < p1; ++p) {
+    const int64_t r = p / c.wo, q = p % c.wo;
+    Acc* __restrict a = buf + (p - p0) * width;
+    for (int64_t i = 0; i < c.kh; ++i)
+      for (int64_t j = 0; j < c.kw; ++j) {
+        const int32_t* __restrict x = hwc + ((r * c.stride + i) * wp + q * c.stride + j) * c.ci + cb;
+        const int64_t k = (i * c.kw + j) * s.out + cb;
+        int64_t nonzero = 0;
+        if (s.wide()) {
+          const int32_t* __restrict w = s.weight32.data() + k;
+          for (int64_t o = 0; o < width; ++o) {
+            a[o] = static_cast<Acc>(a[o] + static_cast<Acc>(w[o]) * static_cast<Acc>(x[o]));
+            nonzero += x[o] != 0;
+          }
+        } else {
+          const int16_t* __restrict w = s.weight16.data() + k;
+          for (int64_t o = 0; o < width; ++o) {
+            a[o] = static_cast<Acc>(a[o] + static_cast<Acc>(w[o]) * static_cast<Acc>(x[o]));
+            nonzero += x[o] != 0;
+          }
+        }
+        ops += nonzero;
+      }
+  }
+  return ops;
+}
+
 template <class Acc>
 int64_t linear_events(int64_t in, const Synapses& s, const int32_t* x, const mapping::Slice& m,
                       int64_t p0, int64_t p1, Acc* buf, std::vector<SynapseEvent>& events) {
@@ -458,6 +496,8 @@ ir::Trace run_synaptic_layer(const LayerView& view, const ir::Trace& input, ir::
     out.shape.back() = wshape[0];
     s = synapses_of(g, n, wshape[0], in, weight);
   }
+  // One input and one output channel per group: a depthwise convolution.
+  const bool depthwise = conv && c.cig == 1 && c.co_per_group() == 1;
   const int64_t positions = conv ? plane : rows;
   if (layer.positions != positions || layer.channels != s.out)
     throw ir::Error("layer '" + layer.name + "' is mapped as " + std::to_string(layer.positions) +
@@ -471,6 +511,7 @@ ir::Trace run_synaptic_layer(const LayerView& view, const ir::Trace& input, ir::
   std::vector<Scratch> scratch(static_cast<size_t>(workers));
 
   std::vector<int32_t> codes;  // conv: padded image [Ci][Hp][Wp]; linear: [rows][in]
+  std::vector<int32_t> hwc;    // a depthwise conv's padded image [Hp][Wp][Ci]
   for (int64_t t = 0; t < steps; ++t) {
     const std::vector<double>& x = input.at(t);
     if (conv) {
@@ -486,6 +527,12 @@ ir::Trace run_synaptic_layer(const LayerView& view, const ir::Trace& input, ir::
     } else {
       codes.resize(x.size());
       codes_on_grid(grid, x.data(), static_cast<int64_t>(x.size()), codes.data());
+    }
+    if (depthwise) {  // the padded image again, channels last
+      const int64_t pixels = c.hp() * c.wp();
+      hwc.resize(codes.size());
+      for (int64_t ch = 0; ch < c.ci; ++ch)
+        for (int64_t px = 0; px < pixels; ++px) hwc[static_cast<size_t>(px * c.ci + ch)] = codes[static_cast<size_t>(ch * pixels + px)];
     }
     int64_t max_code = 0;
     for (int32_t v : codes) max_code = std::max<int64_t>(max_code, std::abs(static_cast<int64_t>(v)));
@@ -514,7 +561,8 @@ ir::Trace run_synaptic_layer(const LayerView& view, const ir::Trace& input, ir::
           int64_t ops = 0, nonzero = 0;
           const auto run = [&](auto& buf) {
             buf.assign(cells, 0);
-            ops = conv ? conv_events(c, s, codes.data(), m, pr.begin, pr.end, buf.data(), sc.events)
+            ops = depthwise ? depthwise_conv(c, s, hwc.data(), m, pr.begin, pr.end, buf.data())
+                  : conv ? conv_events(c, s, codes.data(), m, pr.begin, pr.end, buf.data(), sc.events)
                        : linear_events(in, s, codes.data(), m, pr.begin, pr.end, buf.data(),
                                        sc.events);
             for (size_t k = 0; k < cells; ++k) {
