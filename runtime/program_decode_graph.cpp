@@ -1,4 +1,5 @@
 // decode::graph of runtime/program_decode.h: values, nodes and the parameters from their segments.
+#include <algorithm>
 #include <exception>
 #include <map>
 #include <set>
@@ -181,17 +182,31 @@ void read_params(const fbs::Graph& g, const fbs::Program& program, const FileVie
   for (uint32_t i = 0; i < segment_count; ++i)
     if (owner[i].empty())
       throw ir::Error("segment " + num(i) + " belongs to no param");
-  // The segments' checksums, on the worker threads (each its own segments): hashing the file's
-  // bytes is most of a load's work. check_segments has put every segment inside the file.
+  // The segments' checksums, on the worker threads: each task hashes four segments of similar
+  // size side by side (runtime/checksum.h), the largest first; hashing the file's bytes is most
+  // of a load's work. check_segments has put every segment inside the file.
   std::vector<uint64_t> checksums(segment_count);
+  std::vector<uint32_t> by_size(segment_count);
   double bytes = 0;
-  for (uint32_t i = 0; i < segment_count; ++i)
+  for (uint32_t i = 0; i < segment_count; ++i) {
+    by_size[i] = i;
     bytes += static_cast<double>(segments->Get(i)->size_bytes());
-  ir::kernels::parallel_tasks(static_cast<int64_t>(segment_count), bytes,
-                              ir::kernels::parallel_workers(), [&](int64_t i, int) {
-                                checksums[static_cast<size_t>(i)] = fnv1a64(segment_bytes(
-                                    file, *segments->Get(static_cast<uint32_t>(i))));
-                              });
+  }
+  std::stable_sort(by_size.begin(), by_size.end(), [&](uint32_t a, uint32_t b) {
+    return segments->Get(a)->size_bytes() > segments->Get(b)->size_bytes();
+  });
+  const auto lanes = static_cast<int64_t>(kFnvLanes);
+  ir::kernels::parallel_tasks(
+      (static_cast<int64_t>(segment_count) + lanes - 1) / lanes, bytes,
+      ir::kernels::parallel_workers(), [&](int64_t task, int) {
+        const auto first = static_cast<size_t>(task * lanes);
+        const size_t n = std::min<size_t>(kFnvLanes, segment_count - first);
+        std::string_view pieces[kFnvLanes];
+        uint64_t sums[kFnvLanes];
+        for (size_t k = 0; k < n; ++k) pieces[k] = segment_bytes(file, *segments->Get(by_size[first + k]));
+        fnv1a64_each(pieces, n, sums);
+        for (size_t k = 0; k < n; ++k) checksums[by_size[first + k]] = sums[k];
+      });
   // Every segment's metadata and checksum before any decoding, so a damaged file fails fast.
   std::vector<ir::Tensor> tensors(param_count);
   for (uint32_t p = 0; p < param_count; ++p) {
