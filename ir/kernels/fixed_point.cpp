@@ -8,6 +8,7 @@
 
 #include "ir/kernels/fixed_synaptic.h"
 #include "ir/kernels/neurons.h"
+#include "ir/kernels/parallel.h"
 #include "ir/kernels/simd_clones.h"
 #include "ir/op_registry.h"
 
@@ -247,6 +248,13 @@ void fixed_linear(NodeRun& run) {
   run.stats.dense_macs = dense_macs;
 }
 
+// Neuron somas split their elements into chunks of this many, each a task of the pool (every
+// element's state is its own, and the spike counts are integers summed per chunk); an element's
+// update is weighed as this many multiply-adds.
+constexpr int64_t kElementChunk = 4096;
+constexpr double kElementWork = 64;
+int64_t element_chunks(int64_t n) { return (n + kElementChunk - 1) / kElementChunk; }
+
 // The leak (v - v_reset) / tau in membrane codes: an arithmetic shift (floor) when tau is a
 // power of two 2^k, else round_half_even of the quotient in double.
 class Leak {
@@ -279,24 +287,35 @@ void fixed_lif(NodeRun& run) {
   const Leak leak(tau);
   const Shape& xs = run.input(0).shape;
   const int64_t n = numel(xs);
-  std::vector<int64_t> v(static_cast<size_t>(n), reset), x;
-  int64_t spikes = 0;
+  std::vector<int64_t> v(static_cast<size_t>(n), reset), x(static_cast<size_t>(n));
+  const int64_t chunks = element_chunks(n);
+  std::vector<int64_t> spikes(static_cast<size_t>(chunks), 0);  // per chunk, summed at the end
+  const CodeGrid grid(s_in, bits);
   for_each_step<double>(run, xs, [&](int64_t t, double* y) {
-    codes_of(run.input(0).at(t), s_in, bits, x);
-    for (size_t i = 0; i < static_cast<size_t>(n); ++i) {
-      int64_t u = v[i];
-      u = decay_input ? u + leak(x[i] - (u - reset)) : u - leak(u - reset) + x[i];
-      u = saturate(u, bits);
-      const bool fire = u >= threshold;
-      y[i] = fire ? 1.0 : 0.0;
-      if (fire) {
-        ++spikes;
-        u = hard ? reset : u - threshold;
+    const double* in = run.input(0).at(t).data();
+    parallel_tasks(chunks, kElementWork * static_cast<double>(n), parallel_workers(),
+                   [&](int64_t chunk, int) {
+      const int64_t b = chunk * kElementChunk, e = std::min(n, b + kElementChunk);
+      codes_into(in + b, static_cast<size_t>(e - b), grid, x.data() + b);
+      int64_t fired = 0;
+      for (auto i = static_cast<size_t>(b); i < static_cast<size_t>(e); ++i) {
+        int64_t u = v[i];
+        u = decay_input ? u + leak(x[i] - (u - reset)) : u - leak(u - reset) + x[i];
+        u = saturate(u, bits);
+        const bool fire = u >= threshold;
+        y[i] = fire ? 1.0 : 0.0;
+        if (fire) {
+          ++fired;
+          u = hard ? reset : u - threshold;
+        }
+        v[i] = u;
       }
-      v[i] = u;
-    }
+      spikes[static_cast<size_t>(chunk)] += fired;
+    });
   });
-  set_lif_stats(run, spikes, n);
+  int64_t total = 0;
+  for (int64_t c : spikes) total += c;
+  set_lif_stats(run, total, n);
 }
 
 void fixed_multispike(NodeRun& run) {
@@ -317,20 +336,34 @@ void fixed_multispike(NodeRun& run) {
   for (size_t k = 0; k < output.size(); ++k) output[k] = static_cast<double>(k) / norm;
   // Ascending level codes (as quantize makes them) let the levels be counted without branches.
   const bool ascending = std::is_sorted(levels.begin(), levels.end());
-  std::vector<int64_t> x;
+  std::vector<int64_t> x(static_cast<size_t>(n));
+  const int64_t chunks = element_chunks(n);
+  // Per chunk: the levels and the non-zero outputs, summed at the end.
+  std::vector<int64_t> chunk_counts(static_cast<size_t>(chunks), 0), chunk_nonzero(chunk_counts);
+  const CodeGrid grid(s_in, bits);
   for_each_step<double>(run, xs, [&](int64_t t, double* y) {
-    codes_of(run.input(0).at(t), s_in, bits, x);
-    for (size_t i = 0; i < static_cast<size_t>(n); ++i) {
-      int64_t level = 0;  // n = #{k : code >= level_codes[k]}
-      if (ascending)
-        for (int64_t k = 0; k < D; ++k) level += x[i] >= levels[static_cast<size_t>(k)];
-      else
-        while (level < D && x[i] >= levels[static_cast<size_t>(level)]) ++level;
-      y[i] = output[static_cast<size_t>(level)];
-      counts += level;
-      if (level > 0) ++nonzero;
-    }
+    const double* in = run.input(0).at(t).data();
+    parallel_tasks(chunks, kElementWork * static_cast<double>(n), parallel_workers(),
+                   [&](int64_t chunk, int) {
+      const int64_t b = chunk * kElementChunk, e = std::min(n, b + kElementChunk);
+      codes_into(in + b, static_cast<size_t>(e - b), grid, x.data() + b);
+      int64_t c = 0, z = 0;
+      for (auto i = static_cast<size_t>(b); i < static_cast<size_t>(e); ++i) {
+        int64_t level = 0;  // n = #{k : code >= level_codes[k]}
+        if (ascending)
+          for (int64_t k = 0; k < D; ++k) level += x[i] >= levels[static_cast<size_t>(k)];
+        else
+          while (level < D && x[i] >= levels[static_cast<size_t>(level)]) ++level;
+        y[i] = output[static_cast<size_t>(level)];
+        c += level;
+        z += level > 0;
+      }
+      chunk_counts[static_cast<size_t>(chunk)] += c;
+      chunk_nonzero[static_cast<size_t>(chunk)] += z;
+    });
   });
+  for (int64_t c : chunk_counts) counts += c;
+  for (int64_t z : chunk_nonzero) nonzero += z;
   set_multispike_stats(run, counts, nonzero, n, D);
 }
 
