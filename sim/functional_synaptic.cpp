@@ -1,6 +1,7 @@
 #include "sim/functional_synaptic.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <string>
 #include <type_traits>
@@ -303,12 +304,12 @@ struct ConvShape {
 // returns the synapses reached by non-zero input codes. `events` is scratch.
 template <class Acc>
 int64_t conv_events(const ConvShape& c, const Synapses& s, const int32_t* xp,
-                    const mapping::Slice& m, int64_t p0, int64_t p1, Acc* buf,
-                    std::vector<SynapseEvent>& events) {
+                    const uint64_t* nonzero, const mapping::Slice& m, int64_t p0, int64_t p1,
+                    Acc* buf, std::vector<SynapseEvent>& events) {
   int64_t ops = 0;
   const int64_t cb = m.channel_begin, ce = m.channel_end, width = ce - cb;
   const int64_t cog = c.co_per_group(), wp = c.wp(), plane_p = c.hp() * wp;
-  const int64_t taps = c.kh * c.kw;
+  const int64_t taps = c.kh * c.kw, words = (c.ci + 63) / 64;
   if (width <= 0) return 0;
   const int64_t g_first = cb / cog, g_last = (ce - 1) / cog;
   for (int64_t p = p0; p < p1; ++p) {
@@ -318,20 +319,27 @@ int64_t conv_events(const ConvShape& c, const Synapses& s, const int32_t* xp,
     for (int64_t g = g_first; g <= g_last; ++g) {
       const int64_t o_lo = std::max(cb, g * cog), o_hi = std::min(ce, (g + 1) * cog);
       const int64_t n = o_hi - o_lo;
-      // Event-driven: a silent input line adds nothing. Every line is written and only the
-      // non-zero ones kept (no branch on the spike pattern, which no predictor learns).
+      // Event-driven: a silent input line adds nothing. Per tap, the pixel's non-zero-channel
+      // bits in the fan-in's channel range are visited one set bit at a time.
       SynapseEvent* e = event_space(events, (m.fan_in_end - m.fan_in_begin) * taps);
       size_t count = 0;
-      for (int64_t ch = m.fan_in_begin; ch < m.fan_in_end; ++ch) {
-        const int32_t* image = xp + (g * c.cig + ch) * plane_p + base;
-        const int64_t row = ch * taps * c.co;
-        for (int64_t i = 0; i < c.kh; ++i)
-          for (int64_t j = 0; j < c.kw; ++j) {
-            const int32_t v = image[i * wp + j];
-            e[count] = {row + (i * c.kw + j) * c.co, v};
-            count += v != 0;
+      const int64_t lo = g * c.cig + m.fan_in_begin, hi = g * c.cig + m.fan_in_end;
+      for (int64_t i = 0; i < c.kh; ++i)
+        for (int64_t j = 0; j < c.kw; ++j) {
+          const int64_t px = base + i * wp + j;
+          const uint64_t* bits = nonzero + px * words;
+          const int64_t tap_row = (i * c.kw + j) * c.co;
+          for (int64_t w = lo / 64; w <= (hi - 1) / 64; ++w) {
+            uint64_t word = bits[w];
+            if (w == lo / 64) word &= ~uint64_t{0} << (lo % 64);
+            if (w == (hi - 1) / 64 && hi % 64 != 0) word &= ~(~uint64_t{0} << (hi % 64));
+            while (word != 0) {
+              const int64_t ch = w * 64 + std::countr_zero(word);
+              word &= word - 1;
+              e[count++] = {(ch - g * c.cig) * taps * c.co + tap_row, xp[ch * plane_p + px]};
+            }
           }
-      }
+        }
       ops += n * static_cast<int64_t>(count);
       accumulate(a + (o_lo - cb), n, s, o_lo, e, count);
     }
@@ -512,6 +520,7 @@ ir::Trace run_synaptic_layer(const LayerView& view, const ir::Trace& input, ir::
 
   std::vector<int32_t> codes;  // conv: padded image [Ci][Hp][Wp]; linear: [rows][in]
   std::vector<int32_t> hwc;    // a depthwise conv's padded image [Hp][Wp][Ci]
+  std::vector<uint64_t> nonzero_bits;  // conv: [Hp][Wp][words], the non-zero channels' bits
   for (int64_t t = 0; t < steps; ++t) {
     const std::vector<double>& x = input.at(t);
     if (conv) {
@@ -527,6 +536,17 @@ ir::Trace run_synaptic_layer(const LayerView& view, const ir::Trace& input, ir::
     } else {
       codes.resize(x.size());
       codes_on_grid(grid, x.data(), static_cast<int64_t>(x.size()), codes.data());
+    }
+    if (conv && !depthwise) {  // per padded pixel, a bit per channel whose code is not zero
+      const int64_t pixels = c.hp() * c.wp(), words = (c.ci + 63) / 64;
+      nonzero_bits.assign(static_cast<size_t>(pixels * words), 0);
+      for (int64_t ch = 0; ch < c.ci; ++ch) {
+        const int32_t* plane_codes = codes.data() + ch * pixels;
+        uint64_t* column = nonzero_bits.data() + ch / 64;
+        const uint64_t bit = uint64_t{1} << (ch % 64);
+        for (int64_t px = 0; px < pixels; ++px)
+          column[px * words] |= plane_codes[px] != 0 ? bit : 0;
+      }
     }
     if (depthwise) {  // the padded image again, channels last
       const int64_t pixels = c.hp() * c.wp();
@@ -562,7 +582,8 @@ ir::Trace run_synaptic_layer(const LayerView& view, const ir::Trace& input, ir::
           const auto run = [&](auto& buf) {
             buf.assign(cells, 0);
             ops = depthwise ? depthwise_conv(c, s, hwc.data(), m, pr.begin, pr.end, buf.data())
-                  : conv ? conv_events(c, s, codes.data(), m, pr.begin, pr.end, buf.data(), sc.events)
+                  : conv ? conv_events(c, s, codes.data(), nonzero_bits.data(), m, pr.begin, pr.end,
+                                       buf.data(), sc.events)
                        : linear_events(in, s, codes.data(), m, pr.begin, pr.end, buf.data(),
                                        sc.events);
             for (size_t k = 0; k < cells; ++k) {
