@@ -365,20 +365,17 @@ int64_t depthwise_conv(const ConvShape& c, const Synapses& s, const int32_t* hwc
       for (int64_t j = 0; j < c.kw; ++j) {
         const int32_t* __restrict x = hwc + ((r * c.stride + i) * wp + q * c.stride + j) * c.ci + cb;
         const int64_t k = (i * c.kw + j) * s.out + cb;
-        int64_t nonzero = 0;
+        int32_t nonzero = 0;
         if (s.wide()) {
           const int32_t* __restrict w = s.weight32.data() + k;
-          for (int64_t o = 0; o < width; ++o) {
+          for (int64_t o = 0; o < width; ++o)
             a[o] = static_cast<Acc>(a[o] + static_cast<Acc>(w[o]) * static_cast<Acc>(x[o]));
-            nonzero += x[o] != 0;
-          }
         } else {
           const int16_t* __restrict w = s.weight16.data() + k;
-          for (int64_t o = 0; o < width; ++o) {
+          for (int64_t o = 0; o < width; ++o)
             a[o] = static_cast<Acc>(a[o] + static_cast<Acc>(w[o]) * static_cast<Acc>(x[o]));
-            nonzero += x[o] != 0;
-          }
         }
+        for (int64_t o = 0; o < width; ++o) nonzero += x[o] != 0;
         ops += nonzero;
       }
   }
