@@ -26,7 +26,8 @@ void fnv1a64_each(const std::string_view* pieces, size_t n, uint64_t* out) {
   // The unfinished pieces, shortest first; each round runs them all to the shortest's end.
   size_t order[kFnvLanes];
   for (size_t i = 0; i < n; ++i) order[i] = i;
-  std::sort(order, order + n, [&](size_t a, size_t b) { return pieces[a].size() < pieces[b].size(); });
+  std::sort(order, order + n,
+            [&](size_t a, size_t b) { return pieces[a].size() < pieces[b].size(); });
   size_t done = 0, at = 0;
   const unsigned char* data[kFnvLanes];
   uint64_t state[kFnvLanes];

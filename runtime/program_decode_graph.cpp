@@ -203,7 +203,8 @@ void read_params(const fbs::Graph& g, const fbs::Program& program, const FileVie
         const size_t n = std::min<size_t>(kFnvLanes, segment_count - first);
         std::string_view pieces[kFnvLanes];
         uint64_t sums[kFnvLanes];
-        for (size_t k = 0; k < n; ++k) pieces[k] = segment_bytes(file, *segments->Get(by_size[first + k]));
+        for (size_t k = 0; k < n; ++k)
+          pieces[k] = segment_bytes(file, *segments->Get(by_size[first + k]));
         fnv1a64_each(pieces, n, sums);
         for (size_t k = 0; k < n; ++k) checksums[by_size[first + k]] = sums[k];
       });

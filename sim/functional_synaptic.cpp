@@ -363,7 +363,8 @@ int64_t depthwise_conv(const ConvShape& c, const Synapses& s, const int32_t* hwc
     Acc* __restrict a = buf + (p - p0) * width;
     for (int64_t i = 0; i < c.kh; ++i)
       for (int64_t j = 0; j < c.kw; ++j) {
-        const int32_t* __restrict x = hwc + ((r * c.stride + i) * wp + q * c.stride + j) * c.ci + cb;
+        const int64_t pixel = (r * c.stride + i) * wp + q * c.stride + j;
+        const int32_t* __restrict x = hwc + pixel * c.ci + cb;
         const int64_t k = (i * c.kw + j) * s.out + cb;
         int32_t nonzero = 0;
         if (s.wide()) {
@@ -549,7 +550,8 @@ ir::Trace run_synaptic_layer(const LayerView& view, const ir::Trace& input, ir::
       const int64_t pixels = c.hp() * c.wp();
       hwc.resize(codes.size());
       for (int64_t ch = 0; ch < c.ci; ++ch)
-        for (int64_t px = 0; px < pixels; ++px) hwc[static_cast<size_t>(px * c.ci + ch)] = codes[static_cast<size_t>(ch * pixels + px)];
+        for (int64_t px = 0; px < pixels; ++px)
+          hwc[static_cast<size_t>(px * c.ci + ch)] = codes[static_cast<size_t>(ch * pixels + px)];
     }
     int64_t max_code = 0;
     for (int32_t v : codes) max_code = std::max<int64_t>(max_code, std::abs(static_cast<int64_t>(v)));
