@@ -1,4 +1,6 @@
 // decode::graph of runtime/program_decode.h: values, nodes and the parameters from their segments.
+#include <algorithm>
+#include <exception>
 #include <map>
 #include <set>
 #include <string>
@@ -180,17 +182,32 @@ void read_params(const fbs::Graph& g, const fbs::Program& program, const FileVie
   for (uint32_t i = 0; i < segment_count; ++i)
     if (owner[i].empty())
       throw ir::Error("segment " + num(i) + " belongs to no param");
-  // The segments' checksums, on the worker threads (each its own segments): hashing the file's
-  // bytes is most of a load's work. check_segments has put every segment inside the file.
+  // The segments' checksums, on the worker threads: each task hashes four segments of similar
+  // size side by side (runtime/checksum.h), the largest first; hashing the file's bytes is most
+  // of a load's work. check_segments has put every segment inside the file.
   std::vector<uint64_t> checksums(segment_count);
+  std::vector<uint32_t> by_size(segment_count);
   double bytes = 0;
-  for (uint32_t i = 0; i < segment_count; ++i)
+  for (uint32_t i = 0; i < segment_count; ++i) {
+    by_size[i] = i;
     bytes += static_cast<double>(segments->Get(i)->size_bytes());
-  ir::kernels::parallel_tasks(static_cast<int64_t>(segment_count), bytes,
-                              ir::kernels::parallel_workers(), [&](int64_t i, int) {
-                                checksums[static_cast<size_t>(i)] = fnv1a64(segment_bytes(
-                                    file, *segments->Get(static_cast<uint32_t>(i))));
-                              });
+  }
+  std::stable_sort(by_size.begin(), by_size.end(), [&](uint32_t a, uint32_t b) {
+    return segments->Get(a)->size_bytes() > segments->Get(b)->size_bytes();
+  });
+  const auto lanes = static_cast<int64_t>(kFnvLanes);
+  ir::kernels::parallel_tasks(
+      (static_cast<int64_t>(segment_count) + lanes - 1) / lanes, bytes,
+      ir::kernels::parallel_workers(), [&](int64_t task, int) {
+        const auto first = static_cast<size_t>(task * lanes);
+        const size_t n = std::min<size_t>(kFnvLanes, segment_count - first);
+        std::string_view pieces[kFnvLanes];
+        uint64_t sums[kFnvLanes];
+        for (size_t k = 0; k < n; ++k)
+          pieces[k] = segment_bytes(file, *segments->Get(by_size[first + k]));
+        fnv1a64_each(pieces, n, sums);
+        for (size_t k = 0; k < n; ++k) checksums[by_size[first + k]] = sums[k];
+      });
   // Every segment's metadata and checksum before any decoding, so a damaged file fails fast.
   std::vector<ir::Tensor> tensors(param_count);
   for (uint32_t p = 0; p < param_count; ++p) {
@@ -218,6 +235,26 @@ void read_params(const fbs::Graph& g, const fbs::Program& program, const FileVie
                       " differs from the recorded " + num(s.checksum()) + "; the file is corrupt");
   }
   const std::set<std::string> keep = stored ? synaptic_weight_keys(g) : std::set<std::string>();
+  // The params decoded into doubles, on the worker threads (each its own params); a decoding
+  // error is raised below, in param order, as a one-by-one decode would.
+  std::vector<uint8_t> kept(param_count, 0);
+  for (uint32_t p = 0; p < param_count; ++p)
+    kept[p] = keep.count(text(params->Get(p)->key())) && is_storable_integer(tensors[p].dtype);
+  std::vector<std::exception_ptr> failed(param_count);
+  ir::kernels::parallel_tasks(static_cast<int64_t>(param_count), bytes,
+                              ir::kernels::parallel_workers(), [&](int64_t i, int) {
+                                const auto p = static_cast<uint32_t>(i);
+                                if (kept[p]) return;
+                                const fbs::Param& param = *params->Get(p);
+                                const fbs::Segment& s = *segments->Get(param.segment());
+                                try {
+                                  tensors[p].data =
+                                      decode_elements(segment_bytes(file, s), tensors[p].dtype,
+                                                      s.element_count(), text(param.key()));
+                                } catch (...) {
+                                  failed[p] = std::current_exception();
+                                }
+                              });
   for (uint32_t p = 0; p < param_count; ++p) {
     const fbs::Param& param = *params->Get(p);
     const std::string key = text(param.key());
@@ -225,11 +262,11 @@ void read_params(const fbs::Graph& g, const fbs::Program& program, const FileVie
     ir::Tensor& t = tensors[p];
     if (graph.params.count(key) || (stored && stored->count(key)))
       throw ir::Error("param '" + key + "' appears twice");
-    if (keep.count(key) && is_storable_integer(t.dtype)) {
+    if (kept[p]) {
       stored->emplace(key, StoredTensor{std::move(t.shape), t.dtype, segment_bytes(file, s)});
       continue;
     }
-    t.data = decode_elements(segment_bytes(file, s), t.dtype, s.element_count(), key);
+    if (failed[p]) std::rethrow_exception(failed[p]);
     graph.params.emplace(key, std::move(t));
   }
 }

@@ -1,9 +1,14 @@
 #include "sim/functional_synaptic.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <string>
 #include <type_traits>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "ir/error.h"
 #include "ir/kernels/fixed_point.h"
@@ -124,28 +129,110 @@ void weight_row(const ir::Node& n, const WeightSource& w, int64_t o, int64_t tap
 // The weight codes ([out][taps]) transposed into s.weight16, or s.weight32 when a code needs
 // more than 16 bits.
 // [out][taps] codes transposed into table [taps][out], in blocks so that reads and writes both
-// stay in cache.
+// stay in cache. Each task writes its own block of table rows, so the pool splits a large table
+// (a scattered write is weighed as several multiply-adds).
 template <class W, class Code>
 void transpose_into(std::vector<W>& table, const Code* codes, int64_t out, int64_t taps) {
   table.resize(static_cast<size_t>(taps * out));
   constexpr int64_t kBlock = 32;
-  for (int64_t o0 = 0; o0 < out; o0 += kBlock)
-    for (int64_t k0 = 0; k0 < taps; k0 += kBlock)
-      for (int64_t o = o0; o < std::min(out, o0 + kBlock); ++o) {
-        const Code* row = codes + o * taps;
-        for (int64_t k = k0; k < std::min(taps, k0 + kBlock); ++k)
-          table[static_cast<size_t>(k * out + o)] = static_cast<W>(row[k]);
+  W* t = table.data();
+  const int64_t blocks = (taps + kBlock - 1) / kBlock;
+  ir::kernels::parallel_tasks(
+      blocks, 8.0 * static_cast<double>(taps * out), ir::kernels::parallel_workers(),
+      [&](int64_t b, int) {
+        const int64_t k0 = b * kBlock, k1 = std::min(taps, k0 + kBlock);
+        for (int64_t o0 = 0; o0 < out; o0 += kBlock)
+          for (int64_t o = o0; o < std::min(out, o0 + kBlock); ++o) {
+            const Code* row = codes + o * taps;
+            for (int64_t k = k0; k < k1; ++k) t[k * out + o] = static_cast<W>(row[k]);
+          }
+      });
+}
+
+#if defined(__SSE2__)
+// Rows [o0, o0 + 16) x columns [k0, k0 + 16) of the int8 codes, transposed in registers (four
+// rounds of byte, word, dword and qword interleaves) and widened to int16 into the table; `top`
+// keeps the bytewise largest |code| seen (unsigned, so |-128| is 128).
+void transpose_block16(int16_t* table, const int8_t* codes, int64_t out, int64_t taps,
+                       int64_t o0, int64_t k0, __m128i& top) {
+  __m128i r[16], a[16], b[16], c[16];
+  for (int i = 0; i < 16; ++i) {
+    r[i] = _mm_loadu_si128(reinterpret_cast<const __m128i*>(codes + (o0 + i) * taps + k0));
+    const __m128i sign = _mm_cmpgt_epi8(_mm_setzero_si128(), r[i]);
+    top = _mm_max_epu8(top, _mm_sub_epi8(_mm_xor_si128(r[i], sign), sign));
+  }
+  for (int i = 0; i < 8; ++i) {  // a[i]: rows 2i, 2i+1 at columns 0-7; a[i + 8]: columns 8-15
+    a[i] = _mm_unpacklo_epi8(r[2 * i], r[2 * i + 1]);
+    a[i + 8] = _mm_unpackhi_epi8(r[2 * i], r[2 * i + 1]);
+  }
+  for (int h = 0; h < 2; ++h)  // b[g * 4 + i]: rows 4i..4i+3 at columns 4g..4g+3
+    for (int i = 0; i < 4; ++i) {
+      b[(2 * h) * 4 + i] = _mm_unpacklo_epi16(a[h * 8 + 2 * i], a[h * 8 + 2 * i + 1]);
+      b[(2 * h + 1) * 4 + i] = _mm_unpackhi_epi16(a[h * 8 + 2 * i], a[h * 8 + 2 * i + 1]);
+    }
+  for (int g = 0; g < 4; ++g)  // c[g * 4 + h * 2 + p]: rows 8h..8h+7 at columns 4g+2p, 4g+2p+1
+    for (int h = 0; h < 2; ++h) {
+      c[g * 4 + h * 2] = _mm_unpacklo_epi32(b[g * 4 + 2 * h], b[g * 4 + 2 * h + 1]);
+      c[g * 4 + h * 2 + 1] = _mm_unpackhi_epi32(b[g * 4 + 2 * h], b[g * 4 + 2 * h + 1]);
+    }
+  for (int g = 0; g < 4; ++g)
+    for (int p = 0; p < 2; ++p)
+      for (int q = 0; q < 2; ++q) {
+        const __m128i column = q == 0 ? _mm_unpacklo_epi64(c[g * 4 + p], c[g * 4 + 2 + p])
+                                      : _mm_unpackhi_epi64(c[g * 4 + p], c[g * 4 + 2 + p]);
+        int16_t* dst = table + (k0 + 4 * g + 2 * p + q) * out + o0;
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(dst),
+                         _mm_srai_epi16(_mm_unpacklo_epi8(column, column), 8));
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(dst + 8),
+                         _mm_srai_epi16(_mm_unpackhi_epi8(column, column), 8));
       }
+}
+#endif
+
+// The stored 8-bit codes into a 16-bit table, returning the largest |code|: whole 16 x 16
+// blocks in registers where SSE2 is there (every x86-64), the edges element by element.
+int32_t transpose_codes8(std::vector<int16_t>& table, const int8_t* codes, int64_t out,
+                         int64_t taps) {
+#if defined(__SSE2__)
+  table.resize(static_cast<size_t>(taps * out));
+  int16_t* t = table.data();
+  const int64_t out16 = out / 16 * 16, taps16 = taps / 16 * 16;
+  const int64_t blocks = (taps + 15) / 16;
+  std::vector<int32_t> tops(static_cast<size_t>(blocks), 0);
+  ir::kernels::parallel_tasks(
+      blocks, static_cast<double>(taps * out), ir::kernels::parallel_workers(),
+      [&](int64_t blk, int) {
+        const int64_t k0 = blk * 16, k1 = std::min(taps, k0 + 16);
+        __m128i top = _mm_setzero_si128();
+        if (k0 < taps16)
+          for (int64_t o0 = 0; o0 < out16; o0 += 16)
+            transpose_block16(t, codes, out, taps, o0, k0, top);
+        alignas(16) uint8_t lanes[16];
+        _mm_store_si128(reinterpret_cast<__m128i*>(lanes), top);
+        int32_t m = 0;
+        for (uint8_t v : lanes) m = std::max<int32_t>(m, v);
+        for (int64_t k = k0; k < k1; ++k)
+          for (int64_t o = k < taps16 ? out16 : 0; o < out; ++o) {
+            const int8_t v = codes[o * taps + k];
+            t[k * out + o] = v;
+            m = std::max(m, std::abs(int32_t{v}));
+          }
+        tops[static_cast<size_t>(blk)] = m;
+      });
+  return tops.empty() ? 0 : *std::max_element(tops.begin(), tops.end());
+#else
+  int32_t top = 0;
+  for (int64_t i = 0; i < out * taps; ++i) top = std::max(top, std::abs(int32_t{codes[i]}));
+  transpose_into(table, codes, out, taps);
+  return top;
+#endif
 }
 
 void transpose_codes(const ir::Node& n, int64_t out, int64_t taps, const WeightSource& w,
                      Synapses& s) {
   if (w.stored && w.stored->dtype == ir::DType::i8) {  // the compiler's 8-bit codes, read in place
     const auto* codes = reinterpret_cast<const int8_t*>(w.stored->bytes.data());
-    int32_t top = 0;
-    for (int64_t i = 0; i < out * taps; ++i) top = std::max(top, std::abs(int32_t{codes[i]}));
-    s.max_weight = top;
-    transpose_into(s.weight16, codes, out, taps);
+    s.max_weight = transpose_codes8(s.weight16, codes, out, taps);
     return;
   }
   std::vector<int32_t> codes(static_cast<size_t>(out * taps));
@@ -217,12 +304,12 @@ struct ConvShape {
 // returns the synapses reached by non-zero input codes. `events` is scratch.
 template <class Acc>
 int64_t conv_events(const ConvShape& c, const Synapses& s, const int32_t* xp,
-                    const mapping::Slice& m, int64_t p0, int64_t p1, Acc* buf,
-                    std::vector<SynapseEvent>& events) {
+                    const uint64_t* nonzero, const mapping::Slice& m, int64_t p0, int64_t p1,
+                    Acc* buf, std::vector<SynapseEvent>& events) {
   int64_t ops = 0;
   const int64_t cb = m.channel_begin, ce = m.channel_end, width = ce - cb;
   const int64_t cog = c.co_per_group(), wp = c.wp(), plane_p = c.hp() * wp;
-  const int64_t taps = c.kh * c.kw;
+  const int64_t taps = c.kh * c.kw, words = (c.ci + 63) / 64;
   if (width <= 0) return 0;
   const int64_t g_first = cb / cog, g_last = (ce - 1) / cog;
   for (int64_t p = p0; p < p1; ++p) {
@@ -232,23 +319,66 @@ int64_t conv_events(const ConvShape& c, const Synapses& s, const int32_t* xp,
     for (int64_t g = g_first; g <= g_last; ++g) {
       const int64_t o_lo = std::max(cb, g * cog), o_hi = std::min(ce, (g + 1) * cog);
       const int64_t n = o_hi - o_lo;
-      // Event-driven: a silent input line adds nothing. Every line is written and only the
-      // non-zero ones kept (no branch on the spike pattern, which no predictor learns).
+      // Event-driven: a silent input line adds nothing. Per tap, the pixel's non-zero-channel
+      // bits in the fan-in's channel range are visited one set bit at a time.
       SynapseEvent* e = event_space(events, (m.fan_in_end - m.fan_in_begin) * taps);
       size_t count = 0;
-      for (int64_t ch = m.fan_in_begin; ch < m.fan_in_end; ++ch) {
-        const int32_t* image = xp + (g * c.cig + ch) * plane_p + base;
-        const int64_t row = ch * taps * c.co;
-        for (int64_t i = 0; i < c.kh; ++i)
-          for (int64_t j = 0; j < c.kw; ++j) {
-            const int32_t v = image[i * wp + j];
-            e[count] = {row + (i * c.kw + j) * c.co, v};
-            count += v != 0;
+      const int64_t lo = g * c.cig + m.fan_in_begin, hi = g * c.cig + m.fan_in_end;
+      for (int64_t i = 0; i < c.kh; ++i)
+        for (int64_t j = 0; j < c.kw; ++j) {
+          const int64_t px = base + i * wp + j;
+          const uint64_t* bits = nonzero + px * words;
+          const int64_t tap_row = (i * c.kw + j) * c.co;
+          for (int64_t w = lo / 64; w <= (hi - 1) / 64; ++w) {
+            uint64_t word = bits[w];
+            if (w == lo / 64) word &= ~uint64_t{0} << (lo % 64);
+            if (w == (hi - 1) / 64 && hi % 64 != 0) word &= ~(~uint64_t{0} << (hi % 64));
+            while (word != 0) {
+              const int64_t ch = w * 64 + std::countr_zero(word);
+              word &= word - 1;
+              e[count++] = {(ch - g * c.cig) * taps * c.co + tap_row, xp[ch * plane_p + px]};
+            }
           }
-      }
+        }
       ops += n * static_cast<int64_t>(count);
       accumulate(a + (o_lo - cb), n, s, o_lo, e, count);
     }
+  }
+  return ops;
+}
+
+// A depthwise conv2d (one input and one output channel per group) on the padded code image
+// laid out [Hp][Wp][C]: per position and tap, the tap's weights of the slice's channels times
+// the pixel's codes, a loop along the channels that vectorises. Zero inputs add nothing, so the
+// sums are the event-driven ones; the synapses reached are the non-zero inputs under the taps.
+template <class Acc>
+int64_t depthwise_conv(const ConvShape& c, const Synapses& s, const int32_t* hwc,
+                       const mapping::Slice& m, int64_t p0, int64_t p1, Acc* buf) {
+  const int64_t cb = m.channel_begin, ce = m.channel_end, width = ce - cb;
+  if (width <= 0 || m.fan_in_end <= m.fan_in_begin) return 0;
+  const int64_t wp = c.wp();
+  int64_t ops = 0;
+  for (int64_t p = p0; p < p1; ++p) {
+    const int64_t r = p / c.wo, q = p % c.wo;
+    Acc* __restrict a = buf + (p - p0) * width;
+    for (int64_t i = 0; i < c.kh; ++i)
+      for (int64_t j = 0; j < c.kw; ++j) {
+        const int64_t pixel = (r * c.stride + i) * wp + q * c.stride + j;
+        const int32_t* __restrict x = hwc + pixel * c.ci + cb;
+        const int64_t k = (i * c.kw + j) * s.out + cb;
+        int32_t nonzero = 0;
+        if (s.wide()) {
+          const int32_t* __restrict w = s.weight32.data() + k;
+          for (int64_t o = 0; o < width; ++o)
+            a[o] = static_cast<Acc>(a[o] + static_cast<Acc>(w[o]) * static_cast<Acc>(x[o]));
+        } else {
+          const int16_t* __restrict w = s.weight16.data() + k;
+          for (int64_t o = 0; o < width; ++o)
+            a[o] = static_cast<Acc>(a[o] + static_cast<Acc>(w[o]) * static_cast<Acc>(x[o]));
+        }
+        for (int64_t o = 0; o < width; ++o) nonzero += x[o] != 0;
+        ops += nonzero;
+      }
   }
   return ops;
 }
@@ -372,6 +502,8 @@ ir::Trace run_synaptic_layer(const LayerView& view, const ir::Trace& input, ir::
     out.shape.back() = wshape[0];
     s = synapses_of(g, n, wshape[0], in, weight);
   }
+  // One input and one output channel per group: a depthwise convolution.
+  const bool depthwise = conv && c.cig == 1 && c.co_per_group() == 1;
   const int64_t positions = conv ? plane : rows;
   if (layer.positions != positions || layer.channels != s.out)
     throw ir::Error("layer '" + layer.name + "' is mapped as " + std::to_string(layer.positions) +
@@ -385,6 +517,8 @@ ir::Trace run_synaptic_layer(const LayerView& view, const ir::Trace& input, ir::
   std::vector<Scratch> scratch(static_cast<size_t>(workers));
 
   std::vector<int32_t> codes;  // conv: padded image [Ci][Hp][Wp]; linear: [rows][in]
+  std::vector<int32_t> hwc;    // a depthwise conv's padded image [Hp][Wp][Ci]
+  std::vector<uint64_t> nonzero_bits;  // conv: [Hp][Wp][words], the non-zero channels' bits
   for (int64_t t = 0; t < steps; ++t) {
     const std::vector<double>& x = input.at(t);
     if (conv) {
@@ -400,6 +534,24 @@ ir::Trace run_synaptic_layer(const LayerView& view, const ir::Trace& input, ir::
     } else {
       codes.resize(x.size());
       codes_on_grid(grid, x.data(), static_cast<int64_t>(x.size()), codes.data());
+    }
+    if (conv && !depthwise) {  // per padded pixel, a bit per channel whose code is not zero
+      const int64_t pixels = c.hp() * c.wp(), words = (c.ci + 63) / 64;
+      nonzero_bits.assign(static_cast<size_t>(pixels * words), 0);
+      for (int64_t ch = 0; ch < c.ci; ++ch) {
+        const int32_t* plane_codes = codes.data() + ch * pixels;
+        uint64_t* column = nonzero_bits.data() + ch / 64;
+        const uint64_t bit = uint64_t{1} << (ch % 64);
+        for (int64_t px = 0; px < pixels; ++px)
+          column[px * words] |= plane_codes[px] != 0 ? bit : 0;
+      }
+    }
+    if (depthwise) {  // the padded image again, channels last
+      const int64_t pixels = c.hp() * c.wp();
+      hwc.resize(codes.size());
+      for (int64_t ch = 0; ch < c.ci; ++ch)
+        for (int64_t px = 0; px < pixels; ++px)
+          hwc[static_cast<size_t>(px * c.ci + ch)] = codes[static_cast<size_t>(ch * pixels + px)];
     }
     int64_t max_code = 0;
     for (int32_t v : codes) max_code = std::max<int64_t>(max_code, std::abs(static_cast<int64_t>(v)));
@@ -428,7 +580,9 @@ ir::Trace run_synaptic_layer(const LayerView& view, const ir::Trace& input, ir::
           int64_t ops = 0, nonzero = 0;
           const auto run = [&](auto& buf) {
             buf.assign(cells, 0);
-            ops = conv ? conv_events(c, s, codes.data(), m, pr.begin, pr.end, buf.data(), sc.events)
+            ops = depthwise ? depthwise_conv(c, s, hwc.data(), m, pr.begin, pr.end, buf.data())
+                  : conv ? conv_events(c, s, codes.data(), nonzero_bits.data(), m, pr.begin, pr.end,
+                                       buf.data(), sc.events)
                        : linear_events(in, s, codes.data(), m, pr.begin, pr.end, buf.data(),
                                        sc.events);
             for (size_t k = 0; k < cells; ++k) {
