@@ -14,6 +14,7 @@
 #include "compiler/mapping/placer.h"
 #include "compiler/mapping/traffic.h"
 #include "ir/cost.h"
+#include "ir/interpreter.h"
 #include "runtime/program.h"
 #include "sim/functional_synaptic.h"
 #include "sim/slice_geometry.h"
@@ -55,13 +56,19 @@ BENCHMARK(BM_AnnealPlace_Tiny)->Arg(2000)->Arg(20000)
     ->Unit(benchmark::kMillisecond);
 
 // The traffic profile: one fixed-point interpreter run per observation (one here).
+// The fixed-point graph is the binary's (a compile that emits a binary frees its own copy).
 void BM_TrafficProfile_Tiny(benchmark::State& state) {
-  const driver::Compilation& c = bench::tiny_compilation();
-  const std::vector<ir::Inputs> observations{c.calibration.front()};
+  const ir::Graph& fixed = bench::tiny_program().graph;
+  if (fixed.nodes.empty()) {
+    state.SkipWithError("tiny's fixed-point graph is empty");
+    return;
+  }
+  const std::vector<ir::Inputs> observations{
+      ir::select_inputs(fixed, bench::tiny_compilation().calibration.front())};
   for (auto _ : state)
-    benchmark::DoNotOptimize(mapping::profile_traffic(c.fixed, observations).data());
-  state.counters["nodes/s"] = Counter(static_cast<double>(c.fixed.nodes.size()),
-                                      Counter::kIsIterationInvariantRate);
+    benchmark::DoNotOptimize(mapping::profile_traffic(fixed, observations).data());
+  state.counters["nodes/s"] =
+      Counter(static_cast<double>(fixed.nodes.size()), Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_TrafficProfile_Tiny)->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
 

@@ -115,6 +115,9 @@ set_tests_properties(installed_cli_runs_outside_the_build_tree PROPERTIES TIMEOU
 # and bench/run.sh --quick on the tiny model prints every step and column.
 add_test(NAME bench_micro_benchmarks_each_run_once
          COMMAND $<TARGET_FILE:neurotile_bench> --benchmark_min_time=0.0001)
+# A benchmark that cannot run its kernel reports an error instead of a time: that fails the test.
+set_tests_properties(bench_micro_benchmarks_each_run_once PROPERTIES
+                     FAIL_REGULAR_EXPRESSION "ERROR OCCURRED")
 add_test(NAME bench_run_quick_prints_every_step_and_column
          COMMAND ${NEUROTILE_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/bench/run_quick_test.py
                  ${CMAKE_SOURCE_DIR}/bench/run.sh ${CMAKE_BINARY_DIR}
