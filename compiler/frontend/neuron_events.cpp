@@ -84,11 +84,7 @@ NeuronAtGain::NeuronAtGain(const ir::Graph& graph, const ir::Node& node)
     : timesteps_(graph.timesteps) {
   if (node.op == ir::Op::lif) {
     lif_ = true;
-    tau_ = node.attrs.get_float("tau");
-    decay_input_ = node.attrs.get_bool("decay_input");
-    v_threshold_ = node.attrs.get_float("v_threshold");
-    hard_reset_ = node.attrs.has("v_reset");
-    v_reset_ = hard_reset_ ? node.attrs.get_float("v_reset") : 0.0;
+    lif_params_ = ir::kernels::lif_params(node.attrs);
   } else if (node.op == ir::Op::multispike) {
     lif_ = false;
     D_ = node.attrs.get_int("D");
@@ -115,11 +111,11 @@ double NeuronAtGain::events(const ir::Trace& input, double gain) const {
   const int64_t n = ir::numel(input.shape);
   double total = 0;
   if (lif_) {
-    membrane_.assign(static_cast<size_t>(n), v_reset_);
-    const LifPass pass = lif_pass_for(decay_input_, hard_reset_);
+    membrane_.assign(static_cast<size_t>(n), lif_params_.v_reset);
+    const LifPass pass = lif_pass_for(lif_params_.decay_input, lif_params_.hard_reset);
     for (int64_t t = 0; t < timesteps_; ++t)
-      total += pass(input.at(t).data(), n, gain, tau_, v_threshold_, v_reset_, membrane_.data(),
-                    nullptr);
+      total += pass(input.at(t).data(), n, gain, lif_params_.tau, lif_params_.v_threshold,
+                    lif_params_.v_reset, membrane_.data(), nullptr);
     return total;
   }
   const double top = static_cast<double>(D_);
@@ -136,12 +132,13 @@ double NeuronAtGain::fire(const ir::Trace& input, double gain,
   out.resize(steps);
   double total = 0;
   if (lif_) {
-    membrane_.assign(static_cast<size_t>(n), v_reset_);
-    const LifPass pass = lif_pass_for(decay_input_, hard_reset_);
+    membrane_.assign(static_cast<size_t>(n), lif_params_.v_reset);
+    const LifPass pass = lif_pass_for(lif_params_.decay_input, lif_params_.hard_reset);
     for (size_t t = 0; t < steps; ++t) {
       out[t].resize(static_cast<size_t>(n));
-      total += pass(input.at(static_cast<int64_t>(t)).data(), n, gain, tau_, v_threshold_,
-                    v_reset_, membrane_.data(), out[t].data());
+      total += pass(input.at(static_cast<int64_t>(t)).data(), n, gain, lif_params_.tau,
+                    lif_params_.v_threshold, lif_params_.v_reset, membrane_.data(),
+                    out[t].data());
     }
     return total;
   }

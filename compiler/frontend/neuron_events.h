@@ -11,6 +11,7 @@
 
 #include "ir/graph.h"
 #include "ir/interpreter.h"
+#include "ir/kernels/neurons.h"
 
 namespace frontend {
 
@@ -39,8 +40,7 @@ class NeuronAtGain {
   bool lif_ = true;
   int64_t timesteps_ = 1;
   // LIF
-  double tau_ = 2, v_threshold_ = 1, v_reset_ = 0;
-  bool decay_input_ = true, hard_reset_ = true;
+  ir::kernels::LifParams<double> lif_params_;
   // multispike
   int64_t D_ = 1;
   double norm_ = 1;

@@ -94,12 +94,7 @@ Trace simulate_neuron(const Graph& g, const Node& node, const Trace& input, doub
   const auto n = static_cast<int64_t>(ir::numel(input.shape));
   std::vector<double> x(static_cast<size_t>(n));
   if (node.op == Op::lif) {
-    ir::kernels::LifParams<double> p;
-    p.tau = node.attrs.get_float("tau");
-    p.decay_input = node.attrs.get_bool("decay_input");
-    p.v_threshold = node.attrs.get_float("v_threshold");
-    p.hard_reset = node.attrs.has("v_reset");
-    p.v_reset = p.hard_reset ? node.attrs.get_float("v_reset") : 0.0;
+    const ir::kernels::LifParams<double> p = ir::kernels::lif_params(node.attrs);
     out.timing = ir::Timing::timed;
     std::vector<double> v(static_cast<size_t>(n), p.v_reset);
     for (int64_t t = 0; t < g.timesteps; ++t) {

@@ -71,22 +71,30 @@ const S* with_gain(const Node& node, const Array<S>& x, std::vector<S>& scaled) 
 
 }  // namespace
 
+LifParams<double> lif_params(const Attrs& attrs) {
+  LifParams<double> p;
+  p.tau = attrs.get_float("tau");
+  p.v_threshold = attrs.get_float("v_threshold");
+  p.hard_reset = attrs.has("v_reset");
+  p.v_reset = p.hard_reset ? attrs.get_float("v_reset") : 0.0;
+  p.decay_input = attrs.get_bool("decay_input", true);
+  return p;
+}
+
 void run_lif(NodeRun& run) {
   run.expect_inputs(1, 1);
-  const Attrs& a = run.node.attrs;
-  const double tau = a.get_float("tau");
-  const double v_threshold = a.get_float("v_threshold");
-  if (!(tau > 0)) throw Error("tau " + std::to_string(tau) + " must be positive");
+  const LifParams<double> params = lif_params(run.node.attrs);
+  if (!(params.tau > 0)) throw Error("tau " + std::to_string(params.tau) + " must be positive");
   const Shape& xs = run.input(0).shape;
   const int64_t n = numel(xs);
   int64_t spikes = 0;
   with_scalar(run.precision, [&]<class S>() {
     LifParams<S> p;
-    p.tau = static_cast<S>(tau);
-    p.v_threshold = static_cast<S>(v_threshold);
-    p.hard_reset = a.has("v_reset");
-    p.v_reset = p.hard_reset ? static_cast<S>(a.get_float("v_reset")) : S(0);
-    p.decay_input = a.get_bool("decay_input", true);
+    p.tau = static_cast<S>(params.tau);
+    p.v_threshold = static_cast<S>(params.v_threshold);
+    p.hard_reset = params.hard_reset;
+    p.v_reset = static_cast<S>(params.v_reset);
+    p.decay_input = params.decay_input;
     std::vector<S> v(static_cast<size_t>(n), p.v_reset);  // reset at the start of the pass
     std::vector<S> scaled;
     for_each_step<S>(run, xs, [&](int64_t t, S* y) {

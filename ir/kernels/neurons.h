@@ -14,6 +14,10 @@ struct LifParams {
   bool hard_reset = true;
 };
 
+// The parameters of a lif node's attributes (docs/ir.md `lif`): tau, v_threshold, decay_input
+// (true when absent) and v_reset, whose absence means a soft reset.
+LifParams<double> lif_params(const Attrs& attrs);
+
 // One timestep of SpikingJelly's LIFNode over n neurons: charges v with x, fires s = v >= v_th
 // into `spikes` (0/1), resets v. Returns the number of spikes.
 template <class S>
