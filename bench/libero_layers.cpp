@@ -68,8 +68,7 @@ ir::Trace fixed_trace(const ir::Tensor& t) {
 // The graph quantized with the tianjic widths, calibrated on its one input `x`.
 SynapticLayer quantized(ir::Graph graph, const ir::Tensor& x) {
   SynapticLayer layer;
-  layer.graph = passes::quantize(std::move(graph), passes::QuantizeOptions{},
-                                 {ir::Inputs{{"x", x}}});
+  layer.graph = passes::quantize(graph, passes::QuantizeOptions{}, {ir::Inputs{{"x", x}}});
   layer.x = fixed_trace(x);
   return layer;
 }

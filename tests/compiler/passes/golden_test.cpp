@@ -73,7 +73,7 @@ const std::map<std::string, GoldenPass>& golden_passes() {
       return passes::orthogonal_as_linear(std::move(g));
     };
     m["quantize"] = [](ir::Graph g, const std::vector<ir::Inputs>& observations) {
-      return passes::quantize(std::move(g), passes::QuantizeOptions{}, observations);
+      return passes::quantize(g, passes::QuantizeOptions{}, observations);
     };
     return m;
   }();
