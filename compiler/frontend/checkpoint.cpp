@@ -50,11 +50,17 @@ std::string quoted_list(const std::vector<std::string>& names, size_t limit) {
 
 }  // namespace
 
-Checkpoint read_checkpoint(const std::string& path) {
+Checkpoint read_checkpoint(const std::string& path, const CheckpointOptions& options) {
   std::string extension = std::filesystem::path(path).extension().string();
   std::transform(extension.begin(), extension.end(), extension.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  if (extension == ".safetensors") return read_safetensors(path);
+  if (extension == ".safetensors") {
+    if (options.state_dict_key && !options.state_dict_key->empty())
+      throw ir::Error("cannot read checkpoint '" + path + "' with --state-dict-key '" +
+                      *options.state_dict_key +
+                      "': a safetensors file is one flat dict of tensors; drop --state-dict-key");
+    return read_safetensors(path);
+  }
   if (extension == ".pt" || extension == ".pth")
     throw ir::Error("cannot read checkpoint '" + path +
                     "': reading PyTorch .pt files is not supported yet; export to safetensors "

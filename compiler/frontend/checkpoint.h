@@ -3,6 +3,7 @@
 #pragma once
 
 #include <map>
+#include <optional>
 #include <ostream>
 #include <set>
 #include <string>
@@ -12,10 +13,31 @@
 
 namespace frontend {
 
+// An entry of a training checkpoint that is not one of the weights (hyper-parameters, optimizer
+// state, epoch counters, tensors outside the chosen state_dict): listed, never an error.
+struct SkippedEntry {
+  std::string key;   // its dotted path in the file ("optimizer_states.0", "epoch")
+  std::string what;  // what it holds ("int 12", "dict of 4 entries (2 tensors)", "tensor f32 [8]")
+};
+
 struct Checkpoint {
   std::string path;                              // where it was read from, for messages
+  std::string format;                            // "safetensors" or "pt"
   std::map<std::string, ir::Tensor> tensors;     // by state_dict key
   std::map<std::string, std::string> metadata;   // safetensors "__metadata__" (string -> string)
+  // .pt: the dotted path of the dict the tensors were taken from ("" = the file's top level).
+  std::string state_dict_key;
+  std::vector<SkippedEntry> skipped;             // in file order
+  // Key as the model sees it -> key as the file has it, for every key a prefix strip or a
+  // --rename rule changed.
+  std::map<std::string, std::string> original_keys;
+};
+
+// How a checkpoint's weights are found in the file.
+struct CheckpointOptions {
+  // The dotted path of the dict that holds the weights (--state-dict-key), e.g. "state_dict" or
+  // "model.ema"; unset: detected (docs/checkpoint-keys.md, "Finding the weights").
+  std::optional<std::string> state_dict_key;
 };
 
 // Reads a safetensors file, validating everything: header length bound, header JSON, dtype
@@ -29,8 +51,9 @@ Checkpoint read_safetensors(const std::string& path);
 void write_safetensors(const std::string& path, const std::map<std::string, ir::Tensor>& tensors,
                        const std::map<std::string, std::string>& metadata = {});
 
-// Reads a checkpoint by its extension (.safetensors; .pt/.pth once supported).
-Checkpoint read_checkpoint(const std::string& path);
+// Reads a checkpoint by its extension (.safetensors; .pt/.pth once supported). A safetensors
+// file is one flat dict: a `state_dict_key` other than "" is an error for it.
+Checkpoint read_checkpoint(const std::string& path, const CheckpointOptions& options = {});
 
 // Hands out a checkpoint's tensors to a model builder, checking each request.
 class CheckpointReader {

@@ -362,6 +362,7 @@ Checkpoint read_safetensors(const std::string& path) {
 
   Checkpoint checkpoint;
   checkpoint.path = path;
+  checkpoint.format = "safetensors";
   checkpoint.metadata = std::move(header.metadata);
   // The data section is read front to back: the tiling check made the tensors contiguous.
   for (const TensorLayout& t : header.tensors)
