@@ -22,9 +22,9 @@ struct SkippedEntry {
 
 struct Checkpoint {
   std::string path;                              // where it was read from, for messages
-  std::string format;                            // "safetensors" or "pt"
   std::map<std::string, ir::Tensor> tensors;     // by state_dict key
   std::map<std::string, std::string> metadata;   // safetensors "__metadata__" (string -> string)
+  std::string format;                            // "safetensors" or "pt"
   // .pt: the dotted path of the dict the tensors were taken from ("" = the file's top level).
   std::string state_dict_key;
   std::vector<SkippedEntry> skipped;             // in file order
