@@ -50,6 +50,16 @@ std::string quoted_list(const std::vector<std::string>& names, size_t limit) {
 
 }  // namespace
 
+Checkpoint in_memory_checkpoint(std::string name, std::map<std::string, ir::Tensor> tensors,
+                                std::map<std::string, std::string> metadata) {
+  Checkpoint checkpoint;
+  checkpoint.path = std::move(name);
+  checkpoint.tensors = std::move(tensors);
+  checkpoint.metadata = std::move(metadata);
+  checkpoint.format = "memory";
+  return checkpoint;
+}
+
 Checkpoint read_checkpoint(const std::string& path, const CheckpointOptions& options) {
   std::string extension = std::filesystem::path(path).extension().string();
   std::transform(extension.begin(), extension.end(), extension.begin(),

@@ -33,6 +33,10 @@ struct Checkpoint {
   std::map<std::string, std::string> original_keys;
 };
 
+// A checkpoint held in memory (made by code, not read): format "memory".
+Checkpoint in_memory_checkpoint(std::string name, std::map<std::string, ir::Tensor> tensors,
+                                std::map<std::string, std::string> metadata = {});
+
 // How a checkpoint's weights are found in the file.
 struct CheckpointOptions {
   // The dotted path of the dict that holds the weights (--state-dict-key), e.g. "state_dict" or

@@ -31,7 +31,8 @@ const ir::Graph& kv_first_fixed_graph() {
     const frontend::ModelConfig config = frontend::load_model_config("tiny");
     const frontend::SyntheticCheckpoint synthetic =
         frontend::make_synthetic_checkpoint(config, 3, 1, frontend::SieForm::training);
-    frontend::Checkpoint checkpoint{"synthetic tiny", synthetic.tensors, synthetic.metadata};
+    const frontend::Checkpoint checkpoint =
+        frontend::in_memory_checkpoint("synthetic tiny", synthetic.tensors, synthetic.metadata);
     frontend::CheckpointParams params(checkpoint);
     ir::Graph model = frontend::build_model(config, params);
     const std::vector<ir::Inputs> observations = frontend::calibration_inputs_for(model, 7, 2);

@@ -21,7 +21,8 @@ const ir::Graph& tiny_graph(uint64_t seed) {
     const auto config = frontend::load_model_config("tiny");
     const auto synthetic =
         frontend::make_synthetic_checkpoint(config, seed, 1, frontend::SieForm::fused);
-    frontend::Checkpoint checkpoint{"synthetic tiny", synthetic.tensors, synthetic.metadata};
+    const frontend::Checkpoint checkpoint =
+        frontend::in_memory_checkpoint("synthetic tiny", synthetic.tensors, synthetic.metadata);
     frontend::CheckpointParams params(checkpoint);
     slot = std::make_unique<ir::Graph>(frontend::build_model(config, params));
     ir::verify(*slot);
