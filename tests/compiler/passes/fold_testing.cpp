@@ -29,10 +29,8 @@ const ir::Graph& tiny_training_graph(uint64_t seed) {
   auto& slot = built[seed];
   if (!slot) {
     const frontend::SyntheticCheckpoint& synthetic = tiny_checkpoint(seed);
-    frontend::Checkpoint checkpoint;
-    checkpoint.path = "synthetic tiny";
-    checkpoint.tensors = synthetic.tensors;
-    checkpoint.metadata = synthetic.metadata;
+    const frontend::Checkpoint checkpoint =
+        frontend::in_memory_checkpoint("synthetic tiny", synthetic.tensors, synthetic.metadata);
     frontend::CheckpointParams params(checkpoint);
     slot = std::make_unique<ir::Graph>(
         frontend::build_model(frontend::load_model_config("tiny"), params));
