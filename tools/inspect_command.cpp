@@ -1,6 +1,7 @@
 // `neurotile inspect (CKPT | --model M | FILE.ntb | NET.nir [--dt S] [--timesteps T]) [--json PATH]`:
 // parameters and dense MACs per module beside the paper's figures; for a binary, what it holds
 // and its resources and placement; for a NIR graph, its layers (tools/nir_inspect.h).
+// `inspect CKPT --keys`: the checkpoint's keys against the model's (tools/key_report.h).
 #include <iostream>
 #include <optional>
 
@@ -13,6 +14,7 @@
 #include "runtime/program.h"
 #include "sim/neurobench_program.h"
 #include "tools/command.h"
+#include "tools/key_report.h"
 #include "tools/lowering.h"
 #include "tools/mapping_report.h"
 #include "tools/model_summary.h"
@@ -29,7 +31,10 @@ struct InspectArgs {
   std::string model;
   std::string json;
   bool strict = false;
-  LoweringArgs nir;  // --dt, --timesteps, --input-domain of a NIR file
+  bool keys = false;  // --keys
+  // --dt, --timesteps, --input-domain of a NIR file; --state-dict-key, --allow-global, --rename
+  // of a checkpoint
+  LoweringArgs lowering;
 };
 
 // Parameters of SmoothSpike's per-layer transforms H2 [h, h] and H3 [B, mlp/B, mlp/B].
@@ -66,19 +71,28 @@ void inspect_binary(const InspectArgs& a) {
 }
 
 void run_inspect(const InspectArgs& a) {
+  const std::optional<std::string> model =
+      a.model.empty() ? std::nullopt : std::optional(a.model);
+  const frontend::CheckpointKeyOptions keys = checkpoint_key_options(a.lowering);
+  if (a.keys) {
+    if (a.checkpoint.empty() || a.checkpoint.ends_with(".ntb") ||
+        frontend::is_nir_file(a.checkpoint))
+      throw ir::Error("inspect --keys lists a checkpoint's keys: give it a checkpoint "
+                      "(.safetensors, .pt), not " +
+                      (a.checkpoint.empty() ? std::string("only --model")
+                                            : "'" + a.checkpoint + "'"));
+    return inspect_keys(a.checkpoint, model, a.strict, keys, a.json);
+  }
   if (a.checkpoint.ends_with(".ntb")) return inspect_binary(a);
   if (!a.checkpoint.empty() && frontend::is_nir_file(a.checkpoint))
-    return inspect_nir(frontend::load_model(a.checkpoint, a.model.empty() ? std::nullopt
-                                                                          : std::optional(a.model),
-                                            a.strict, std::cerr, nir_options(a.nir)),
+    return inspect_nir(frontend::load_model(a.checkpoint, model, a.strict, std::cerr,
+                                            nir_options(a.lowering), keys),
                        a.json);
   if (a.checkpoint.empty() && a.model.empty())
     throw ir::Error("inspect needs a checkpoint file or --model NAME");
   frontend::LoadedModel loaded;
   if (!a.checkpoint.empty()) {
-    loaded = frontend::load_model(a.checkpoint,
-                                  a.model.empty() ? std::nullopt : std::optional(a.model),
-                                  a.strict, std::cerr);
+    loaded = frontend::load_model(a.checkpoint, model, a.strict, std::cerr, {}, keys);
   } else {
     loaded.config = frontend::load_model_config(a.model);
     // A config alone is counted in the fused inference form: what runs once H~ is folded.
@@ -151,7 +165,11 @@ void add_inspect_command(CLI::App& app) {
   cmd->add_option("--model", args->model, "model config name (libero, metaworld, tiny, ...) or path");
   cmd->add_option("--json", args->json, "also write the facts as JSON to this file");
   cmd->add_flag("--strict", args->strict, "unexpected checkpoint keys are an error");
-  add_nir_options(cmd, args->nir);
+  cmd->add_flag("--keys", args->keys,
+                "list the checkpoint's keys: against the model's (with --model or the config in "
+                "its metadata), else every tensor and skipped entry");
+  add_checkpoint_key_options(cmd, args->lowering);
+  add_nir_options(cmd, args->lowering);
   cmd->callback([args] { run_inspect(*args); });
 }
 

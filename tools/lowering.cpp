@@ -16,7 +16,31 @@ void add_lowering_options(CLI::App* cmd, LoweringArgs& args) {
                   "(default: synthetic observations)");
   cmd->add_option("--calib-count", args.calib_count,
                   "synthetic calibration observations when --calib is not given (default 2)");
+  add_checkpoint_key_options(cmd, args);
   add_nir_options(cmd, args);
+}
+
+void add_checkpoint_key_options(CLI::App* cmd, LoweringArgs& args) {
+  cmd->add_option_function<std::string>(
+      "--state-dict-key", [&args](const std::string& key) { args.state_dict_key = key; },
+      "a .pt file: the dotted path of the dict holding the weights, e.g. state_dict or "
+      "model.ema; \"\" for the top level (default: detected)");
+  cmd->add_option("--allow-global", args.allow_global,
+                  "a .pt file: a global MODULE.NAME beyond the weights' (e.g. "
+                  "argparse.Namespace) read as an inert record, skipped and listed; repeatable")
+      ->allow_extra_args(false)
+      ->delimiter(',');
+  cmd->add_option("--rename", args.rename,
+                  "rename the checkpoint's keys by the rules 'REGEX -> REPLACEMENT' of this file "
+                  "(docs/checkpoint-keys.md)");
+}
+
+frontend::CheckpointKeyOptions checkpoint_key_options(const LoweringArgs& args) {
+  frontend::CheckpointKeyOptions keys;
+  keys.read.state_dict_key = args.state_dict_key;
+  keys.read.inert_globals = args.allow_global;
+  keys.rename = args.rename;
+  return keys;
 }
 
 void add_nir_options(CLI::App* cmd, LoweringArgs& args) {
@@ -43,6 +67,7 @@ driver::CompileOptions compile_options(const LoweringArgs& args, const std::stri
   options.model = args.model;
   options.strict = args.strict;
   options.warnings = &std::cerr;
+  options.keys = checkpoint_key_options(args);
   options.hw = args.hw;
   options.weight_bits = args.weight_bits;
   options.calibration.folder = args.calib_dir;

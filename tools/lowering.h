@@ -4,7 +4,9 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -26,11 +28,20 @@ struct LoweringArgs {
   int64_t timesteps = 1;
   std::string input_domain = "spike";
   double firing_rate = 0.15;
+  // How the checkpoint's weights are found and named (docs/checkpoint-keys.md).
+  std::optional<std::string> state_dict_key;  // --state-dict-key
+  std::vector<std::string> allow_global;      // --allow-global, each MODULE.NAME
+  std::string rename;                         // --rename FILE
 };
 
-// Adds --model, --strict, --weight-bits, --calib, --calib-count and the NIR options to `cmd`
-// (not --hw: each command says what the profile is for).
+// Adds --model, --strict, --weight-bits, --calib, --calib-count, the checkpoint key options and
+// the NIR options to `cmd` (not --hw: each command says what the profile is for).
 void add_lowering_options(CLI::App* cmd, LoweringArgs& args);
+// Adds --state-dict-key, --allow-global and --rename (how a checkpoint's weights are found and
+// named).
+void add_checkpoint_key_options(CLI::App* cmd, LoweringArgs& args);
+// The load_model options of --state-dict-key, --allow-global and --rename.
+frontend::CheckpointKeyOptions checkpoint_key_options(const LoweringArgs& args);
 // Adds --dt, --timesteps and --input-domain (how a NIR file is lowered).
 void add_nir_options(CLI::App* cmd, LoweringArgs& args);
 // The lowering options of --dt, --timesteps and --input-domain (ir::Error naming a bad one).

@@ -309,7 +309,7 @@ Compilation compile(const CompileOptions& o) {
   stages.run("frontend", [&] {
         frontend::LoadedModel m = frontend::load_model(
             o.checkpoint, o.model.empty() ? std::nullopt : std::optional(o.model), o.strict,
-            o.warnings != nullptr ? *o.warnings : std::cerr, o.nir);
+            o.warnings != nullptr ? *o.warnings : std::cerr, o.nir, o.keys);
         c.config = std::move(m.config);
         c.model = std::move(m.graph);
         c.nir = m.nir;

@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "compiler/driver/stage_clock.h"
+#include "compiler/frontend/load_model.h"
 #include "compiler/frontend/model_config.h"
 #include "compiler/frontend/nir_lower.h"
 #include "compiler/mapping/map_model.h"
@@ -88,6 +89,7 @@ struct CompileOptions {
   std::string model;                      // a config name or path; empty: the checkpoint's
   bool strict = false;                    // unexpected checkpoint keys are an error
   std::ostream* warnings = nullptr;       // where unused-key warnings go (null: std::cerr)
+  frontend::CheckpointKeyOptions keys;    // --state-dict-key, --allow-global, --rename
   std::string hw = "tianjic";             // a profile name in models/hw or a path
   int weight_bits = 0;                    // 0: the profile's default width
   Calibration calibration;

@@ -98,20 +98,26 @@ const ir::Tensor& CheckpointReader::take(const std::string& key, const ir::Shape
                      : "closest names in it: " + quoted_list(closest_names(key, keys), 5);
     throw ir::Error("checkpoint '" + checkpoint_.path + "' has no tensor '" + key + "' (" +
                     closest + "); " + kMatchModelHint + " and was exported with the same "
-                    "parameter names");
+                    "parameter names, or map its names with --rename (`neurotile inspect CHECKPOINT "
+                    "--keys` lists every key the model expects)");
   }
   const ir::Tensor& tensor = found->second;
+  const auto renamed = checkpoint_.original_keys.find(key);
+  const std::string from = renamed == checkpoint_.original_keys.end()
+                               ? std::string()
+                               : " (the file's '" + renamed->second + "')";
   if (tensor.shape != shape)
-    throw ir::Error("tensor '" + key + "' in checkpoint '" + checkpoint_.path + "': expected " +
+    throw ir::Error("tensor '" + key + "'" + from + " in checkpoint '" + checkpoint_.path +
+                    "': expected " +
                     ir::shape_string(shape) + ", found " + ir::shape_string(tensor.shape) + "; " +
                     kMatchModelHint + " (a different model size or configuration)");
   for (size_t i = 0; i < tensor.data.size(); ++i)
     if (!std::isfinite(tensor.data[i]))
       throw ir::Error(fmt::format(
-          "tensor '{}' in checkpoint '{}' has the non-finite value {} at flat index {} (of {}); "
-          "the checkpoint is damaged or its training diverged - export it again from a model "
-          "with finite weights",
-          key, checkpoint_.path, tensor.data[i], i, tensor.data.size()));
+          "tensor '{}'{} in checkpoint '{}' has the non-finite value {} at flat index {} (of "
+          "{}); the checkpoint is damaged or its training diverged - export it again from a "
+          "model with finite weights",
+          key, from, checkpoint_.path, tensor.data[i], i, tensor.data.size()));
   taken_.insert(key);
   return tensor;
 }
