@@ -3,30 +3,27 @@
 #include <set>
 
 #include "compiler/frontend/param_source.h"
-#include "compiler/frontend/synthetic_weights.h"
 #include "compiler/frontend/vla_builder.h"
 
 namespace frontend {
 namespace {
 
-// Synthetic weights of the shapes the builder asks for, recording each request; which keys
-// exist is the checkpoint's answer.
+// Zero tensors of the shapes the builder asks for, recording each request; which keys exist is
+// the checkpoint's answer. (The builder only places the tensors in the graph, so their values do
+// not change which keys it takes; zeros cost an allocation, random weights seconds for libero.)
 class ExpectedKeyRecorder : public ParamSource {
  public:
-  explicit ExpectedKeyRecorder(const std::set<std::string>& keys)
-      : keys_(keys), synthetic_(0, keys.count(kTrainingFormKey) != 0) {}
+  explicit ExpectedKeyRecorder(const std::set<std::string>& keys) : keys_(keys) {}
 
-  ir::Tensor take(const std::string& key, const ir::Shape& shape, ParamRole role) override {
+  ir::Tensor take(const std::string& key, const ir::Shape& shape, ParamRole) override {
     if (seen_.insert(key).second) taken_.push_back({key, shape});
-    return synthetic_.take(key, shape, role);
+    return ir::make_tensor(shape);
   }
   bool has(const std::string& key) const override { return keys_.count(key) != 0; }
   std::vector<ExpectedKey> taken() && { return std::move(taken_); }
 
  private:
-  static constexpr const char* kTrainingFormKey = "sie.bert.encoder.layer.0.attention.H2";
   const std::set<std::string>& keys_;
-  SyntheticParams synthetic_;
   std::set<std::string> seen_;
   std::vector<ExpectedKey> taken_;
 };

@@ -18,7 +18,7 @@ struct ExpectedKey {
 };
 
 // Every key build_model takes for `config`, in the order it takes them, with the shape it
-// requires. The builder is run on synthetic weights; `checkpoint` answers only its questions of
+// requires. The builder is run on zero weights; `checkpoint` answers only its questions of
 // which keys exist (the SIE form: docs/checkpoint-keys.md), so the list is the one this
 // checkpoint is checked against.
 std::vector<ExpectedKey> expected_keys(const ModelConfig& config, const Checkpoint& checkpoint);
