@@ -1,3 +1,8 @@
+// g++ 12 reports -Wmaybe-uninitialized falsely inside libstdc++'s regex compiler
+// (std::__detail::_Compiler) at -O2 with the sanitizers; the state it names is initialised.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #include "compiler/frontend/key_map.h"
 
 #include <fmt/format.h>
