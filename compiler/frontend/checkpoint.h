@@ -42,8 +42,9 @@ struct CheckpointOptions {
   // The dotted path of the dict that holds the weights (--state-dict-key), e.g. "state_dict" or
   // "model.ema"; unset: detected (docs/checkpoint-keys.md, "Finding the weights").
   std::optional<std::string> state_dict_key;
-  // Globals MODULE.NAME a .pt file may name beyond the allow-list (--allow-global): their
-  // instances are inert records, skipped and listed, never called.
+  // .pt: globals ("module.name", --allow-global) whose instances are read as inert records that
+  // are never called and are listed as skipped, instead of refusing the file
+  // (docs/pt-reader.md, "What is refused").
   std::vector<std::string> inert_globals;
 };
 
