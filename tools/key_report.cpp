@@ -2,6 +2,7 @@
 
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 
@@ -98,6 +99,9 @@ void list_file_keys(frontend::Checkpoint& c, const frontend::RenameRules& rules,
   write_json(json_path, facts);
 }
 
+// Missing x unused key pairs compared by edit distance at most (about a quarter second).
+constexpr size_t kMaxSuggestionPairs = 100000;
+
 struct Counts {
   int64_t matched = 0, renamed = 0, missing = 0, mismatch = 0, non_finite = 0, unused = 0;
 };
@@ -124,14 +128,28 @@ void inspect_keys(const std::string& checkpoint_path, const std::optional<std::s
   Table table(header);
   json rows = json::array();
   std::set<std::string> expected_names;
+  for (const frontend::ExpectedKey& e : expected) expected_names.insert(e.key);
+  // A missing key's closest unused file key, when comparing every pair is cheap enough.
+  std::vector<std::string> candidates;
+  for (const auto& entry : c.tensors)
+    if (!expected_names.count(entry.first) && !is_ignored_unused(entry.first))
+      candidates.push_back(entry.first);
+  const auto missing = static_cast<size_t>(
+      std::count_if(expected.begin(), expected.end(),
+                    [&](const frontend::ExpectedKey& e) { return !c.tensors.count(e.key); }));
+  const bool suggest = !candidates.empty() && missing * candidates.size() <= kMaxSuggestionPairs;
   for (const frontend::ExpectedKey& e : expected) {
-    expected_names.insert(e.key);
     const auto found = c.tensors.find(e.key);
     json row{{"key", e.key}, {"expected_shape", e.shape}};
     std::string status, found_text, file_key;
     if (found == c.tensors.end()) {
       status = "missing";
       ++n.missing;
+      if (suggest) {
+        const std::string closest = frontend::closest_names(e.key, candidates, 1).front();
+        found_text = "closest unused: " + closest;
+        row["closest_unused"] = closest;
+      }
     } else {
       const ir::Tensor& t = found->second;
       file_key = file_key_of(c, e.key);

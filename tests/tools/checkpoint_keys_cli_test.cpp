@@ -101,6 +101,7 @@ TEST_F(CheckpointKeysCli, InspectKeysListsMissingMismatchedAndUnusedKeysAndFails
   EXPECT_CONTAINS(r.out, "shape mismatch");
   EXPECT_CONTAINS(r.out, "unused key");
   EXPECT_CONTAINS(r.out, "ema.decay");
+  EXPECT_CONTAINS(r.out, "closest unused: ema.decay");
   EXPECT_CONTAINS(r.err, "does not load as model tiny: 1 missing, 1 with a wrong shape");
   const auto facts = json_file(path("broken.json"));
   EXPECT_FALSE(facts["loads"].get<bool>());
@@ -110,6 +111,7 @@ TEST_F(CheckpointKeysCli, InspectKeysListsMissingMismatchedAndUnusedKeysAndFails
   for (const auto& row : facts["keys"]) {
     if (row["key"] == kWeight) {
       EXPECT_EQ(row["status"], "missing");
+      EXPECT_EQ(row["closest_unused"], "ema.decay");
     }
     if (row["key"] == kBias) {
       EXPECT_EQ(row["status"], "shape mismatch");
