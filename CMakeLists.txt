@@ -38,6 +38,9 @@ find_library(METIS_LIBRARY metis REQUIRED)
 # C compiler.
 enable_language(C)
 find_package(HDF5 REQUIRED COMPONENTS C)
+# The .pt reader (compiler/frontend/pt_zip.cpp) opens torch.save's zip archives with libzip.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
 
 # Source folders are globbed: adding a file to a folder adds it to that folder's library.
 function(neurotile_library name)
@@ -101,7 +104,7 @@ target_link_libraries(neurotile_input PUBLIC neurotile_ir neurotile_embedded nlo
 neurotile_library(neurotile_compiler compiler)
 target_link_libraries(neurotile_compiler PUBLIC neurotile_input neurotile_runtime neurotile_ir neurotile_embedded nlohmann_json::nlohmann_json ${METIS_LIBRARY})
 target_include_directories(neurotile_compiler PRIVATE ${METIS_INCLUDE_DIR})
-target_link_libraries(neurotile_compiler PRIVATE hdf5::hdf5)
+target_link_libraries(neurotile_compiler PRIVATE hdf5::hdf5 PkgConfig::LIBZIP)
 
 neurotile_library(neurotile_sim sim)
 target_link_libraries(neurotile_sim PUBLIC neurotile_runtime neurotile_ir)

@@ -10,6 +10,8 @@
 #include <filesystem>
 #include <utility>
 
+#include "compiler/frontend/pt_checkpoint.h"
+#include "compiler/frontend/pt_zip.h"
 #include "ir/error.h"
 
 namespace frontend {
@@ -60,6 +62,17 @@ Checkpoint in_memory_checkpoint(std::string name, std::map<std::string, ir::Tens
   return checkpoint;
 }
 
+Checkpoint read_pt(const std::string& path, const CheckpointOptions& options) {
+  PtArchive archive = PtArchive::open_file(path);
+  return read_pt_archive(archive, options);
+}
+
+Checkpoint read_pt_buffer(std::string_view bytes, const std::string& name,
+                          const CheckpointOptions& options) {
+  PtArchive archive = PtArchive::open_buffer(bytes, name);
+  return read_pt_archive(archive, options);
+}
+
 Checkpoint read_checkpoint(const std::string& path, const CheckpointOptions& options) {
   std::string extension = std::filesystem::path(path).extension().string();
   std::transform(extension.begin(), extension.end(), extension.begin(),
@@ -69,16 +82,17 @@ Checkpoint read_checkpoint(const std::string& path, const CheckpointOptions& opt
       throw ir::Error("cannot read checkpoint '" + path + "' with --state-dict-key '" +
                       *options.state_dict_key +
                       "': a safetensors file is one flat dict of tensors; drop --state-dict-key");
+    if (!options.inert_globals.empty())
+      throw ir::Error("cannot read checkpoint '" + path + "' with --allow-global '" +
+                      options.inert_globals.front() +
+                      "': a safetensors file holds no Python objects; drop --allow-global");
     return read_safetensors(path);
   }
-  if (extension == ".pt" || extension == ".pth")
-    throw ir::Error("cannot read checkpoint '" + path +
-                    "': reading PyTorch .pt files is not supported yet; export to safetensors "
-                    "with models/torch/export.py");
+  if (extension == ".pt" || extension == ".pth") return read_pt(path, options);
   throw ir::Error("cannot read checkpoint '" + path + "': " +
                   (extension.empty() ? std::string("it has no file extension")
                                      : "unknown extension '" + extension + "'") +
-                  "; supported extensions: .safetensors (and, once supported, .pt, .pth)");
+                  "; supported extensions: .safetensors, .pt, .pth");
 }
 
 CheckpointReader::CheckpointReader(const Checkpoint& checkpoint) : checkpoint_(checkpoint) {}

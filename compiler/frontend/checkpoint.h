@@ -7,6 +7,7 @@
 #include <ostream>
 #include <set>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "ir/tensor.h"
@@ -42,6 +43,10 @@ struct CheckpointOptions {
   // The dotted path of the dict that holds the weights (--state-dict-key), e.g. "state_dict" or
   // "model.ema"; unset: detected (docs/checkpoint-keys.md, "Finding the weights").
   std::optional<std::string> state_dict_key;
+  // .pt: globals ("module.name", --allow-global) whose instances are read as inert records that
+  // are never called and are listed as skipped, instead of refusing the file
+  // (docs/pt-reader.md, "What is refused").
+  std::vector<std::string> inert_globals;
 };
 
 // Reads a safetensors file, validating everything: header length bound, header JSON, dtype
@@ -55,8 +60,20 @@ Checkpoint read_safetensors(const std::string& path);
 void write_safetensors(const std::string& path, const std::map<std::string, ir::Tensor>& tensors,
                        const std::map<std::string, std::string>& metadata = {});
 
-// Reads a checkpoint by its extension (.safetensors; .pt/.pth once supported). A safetensors
-// file is one flat dict: a `state_dict_key` other than "" is an error for it.
+// Reads a PyTorch checkpoint written by torch.save (torch >= 1.6, a zip archive) without running
+// any of it: a restricted unpickler builds its values, the weights are found (or taken from
+// `options.state_dict_key`), nested dicts are flattened with '.', and everything else is listed
+// in `skipped` (docs/pt-reader.md). F32, F16, BF16, F64, U8, I8, I32, I64 tensors are read to
+// double, views and strided tensors materialised. Throws ir::Error naming the file, the entry and
+// the fix.
+Checkpoint read_pt(const std::string& path, const CheckpointOptions& options = {});
+// The same from the file's bytes in memory, `name` standing for the file in messages.
+Checkpoint read_pt_buffer(std::string_view bytes, const std::string& name,
+                          const CheckpointOptions& options = {});
+
+// Reads a checkpoint by its extension: .safetensors, or .pt/.pth (read_pt). A safetensors
+// file is one flat dict: a `state_dict_key` other than "" is an error for it, and so is an
+// `inert_globals` list.
 Checkpoint read_checkpoint(const std::string& path, const CheckpointOptions& options = {});
 
 // Hands out a checkpoint's tensors to a model builder, checking each request.

@@ -167,16 +167,24 @@ TEST_F(ReadCheckpoint, SafetensorsExtensionReadsTheFileInAnyLetterCase) {
   }
 }
 
-TEST_F(ReadCheckpoint, PyTorchFilesAreRefusedWithTheExportRecipe) {
-  for (const std::string name : {"model.pt", "model.pth"})
+TEST_F(ReadCheckpoint, PyTorchExtensionsAreReadAsPyTorchCheckpoints) {
+  for (const std::string name : {"model.pt", "model.PTH"})
     expect_error([&] { frontend::read_checkpoint(name); },
-                 {name, "reading PyTorch .pt files is not supported yet; export to safetensors "
-                        "with models/torch/export.py"});
+                 {"cannot read PyTorch checkpoint '" + name + "'", "cannot be opened"});
+}
+
+TEST_F(ReadCheckpoint, SafetensorsRefusesAllowGlobalAsItHoldsNoPythonObjects) {
+  const std::string path = (fs::path(dir_) / "g.safetensors").string();
+  frontend::write_safetensors(path, {{"w", ir::make_tensor({1}, 1.0)}});
+  frontend::CheckpointOptions options;
+  options.inert_globals = {"argparse.Namespace"};
+  expect_error([&] { frontend::read_checkpoint(path, options); },
+               {"--allow-global 'argparse.Namespace'", "drop --allow-global"});
 }
 
 TEST_F(ReadCheckpoint, OtherExtensionsAreRefusedListingTheSupportedOnes) {
   expect_error([&] { frontend::read_checkpoint("weights.bin"); },
-               {"weights.bin", "'.bin'", "supported extensions: .safetensors"});
+               {"weights.bin", "'.bin'", "supported extensions: .safetensors, .pt, .pth"});
   expect_error([&] { frontend::read_checkpoint("weights"); },
                {"no file extension", "supported extensions: .safetensors"});
 }
