@@ -3,6 +3,8 @@
   /usr/bin/python3 write_pt_files.py OUT_DIR
       every file of the suite into OUT_DIR (well-formed ones with torch.save, hostile ones by
       hand); the hostile payloads would create OUT_DIR/ran_* if anything ran them.
+  /usr/bin/python3 write_pt_files.py --seeds OUT_DIR
+      only the well-formed files, small: the fuzz seeds of fuzz/pt_fuzz.cpp.
   /usr/bin/python3 write_pt_files.py --convert IN.safetensors OUT.pt
       the tensors of IN as a Lightning-style torch.save checkpoint ({"state_dict": ..., "epoch"}).
 
@@ -173,6 +175,11 @@ def write_hostile(out):
 
 
 def write_all(out):
+    write_well_formed(out)
+    write_hostile(out)
+
+
+def write_well_formed(out):
     os.makedirs(out, exist_ok=True)
     torch.save(dtypes_checkpoint(), os.path.join(out, "dtypes.pt"))
     torch.save(views_checkpoint(), os.path.join(out, "views.pt"))
@@ -193,7 +200,6 @@ def write_all(out):
                    pickle_protocol=protocol)
     torch.save(views_checkpoint(), os.path.join(out, "legacy.pt"),
                _use_new_zipfile_serialization=False)
-    write_hostile(out)
 
 
 def convert(source, target):
@@ -207,13 +213,16 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("out", nargs="?")
     ap.add_argument("--convert", nargs=2, metavar=("IN", "OUT"))
+    ap.add_argument("--seeds", metavar="OUT_DIR")
     args = ap.parse_args()
-    if args.convert:
+    if args.seeds:
+        write_well_formed(args.seeds)
+    elif args.convert:
         convert(*args.convert)
     elif args.out:
         write_all(args.out)
     else:
-        ap.error("give OUT_DIR or --convert IN OUT")
+        ap.error("give OUT_DIR, --seeds OUT_DIR or --convert IN OUT")
 
 
 if __name__ == "__main__":
