@@ -3,6 +3,8 @@ include(GoogleTest)
 
 # The NIR test corpus tests/nir/nir_corpus.py writes (the fixture nir_corpus below).
 set(nir_corpus_dir ${CMAKE_BINARY_DIR}/nir_corpus)
+# The .pt files tests/compiler/frontend/pt/write_pt_files.py writes (the fixture pt_files below).
+set(pt_files_dir ${CMAKE_BINARY_DIR}/pt_files)
 
 # One test binary per source folder; every .cpp below it (tests and their helpers) belongs to it.
 function(neurotile_test_suite name dir)
@@ -20,10 +22,14 @@ function(neurotile_test_suite name dir)
   if(name STREQUAL "tools_tests")
     add_dependencies(${name} neurotile)  # they run the CLI
   endif()
-  # Suites named Nir* read the NIR corpus, so they require its fixture (nir_corpus below).
-  gtest_discover_tests(${name} TEST_FILTER "-Nir*" DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+  # Suites named Nir* read the NIR corpus, so they require its fixture (nir_corpus below); suites
+  # named Pt* read the .pt files of the fixture pt_files.
+  gtest_discover_tests(${name} TEST_FILTER "-Nir*:Pt*" DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
   gtest_discover_tests(${name} TEST_FILTER "Nir*" DISCOVERY_TIMEOUT 60
                        PROPERTIES TIMEOUT 900 FIXTURES_REQUIRED nir_corpus)
+  gtest_discover_tests(${name} TEST_FILTER "Pt*" DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 900 FIXTURES_REQUIRED pt_files
+                       ENVIRONMENT NEUROTILE_PT_FILES=${pt_files_dir})
 endfunction()
 
 neurotile_test_suite(ir_tests ir neurotile_ir)
@@ -144,6 +150,13 @@ endif()
 add_test(NAME nir_corpus
          COMMAND ${nir_corpus_python} ${CMAKE_CURRENT_SOURCE_DIR}/nir/nir_corpus.py ${nir_corpus_dir})
 set_tests_properties(nir_corpus PROPERTIES FIXTURES_SETUP nir_corpus SKIP_RETURN_CODE 77)
+
+# The .pt reader's files (torch.save of Debian's python3-torch, and hostile ones by hand), written
+# once before the suites named Pt*; without torch it exits 77, and those tests skip naming it.
+add_test(NAME pt_files
+         COMMAND ${nir_corpus_python}
+                 ${CMAKE_CURRENT_SOURCE_DIR}/compiler/frontend/pt/write_pt_files.py ${pt_files_dir})
+set_tests_properties(pt_files PROPERTIES FIXTURES_SETUP pt_files SKIP_RETURN_CODE 77 TIMEOUT 300)
 
 # `cmake --install` into a temporary prefix; the installed CLI runs from another directory.
 add_test(NAME installed_cli_runs_outside_the_build_tree

@@ -130,7 +130,8 @@ class TreeReader {
     if (depth > kMaxNesting)
       throw ir::Error(fmt::format("{}: its values nest deeper than {} levels at '{}' (a value "
                                   "that contains itself, or a damaged or hostile pickle)",
-                                  archive_.where("data.pkl"), kMaxNesting, where));
+                                  archive_.where("data.pkl"), kMaxNesting,
+                                  where.size() <= 60 ? where : where.substr(0, 57) + "..."));
   }
 
   void check_byte_order() {

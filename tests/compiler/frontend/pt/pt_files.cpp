@@ -30,6 +30,13 @@ struct Files {
 const Files& files() {
   static const Files made = [] {
     Files f;
+    // Written once by the ctest fixture pt_files; else (the test binary run by hand) here.
+    if (const char* shared = std::getenv("NEUROTILE_PT_FILES")) {
+      if (std::filesystem::exists(std::string(shared) + "/complete")) {
+        f.dir = shared;
+        return f;
+      }
+    }
     const std::string dir = testing_paths::temp_dir("pt-files");
     const std::string log = dir + "/helper.log";
     const int code = run("'" + dir + "/files'", log);

@@ -1,5 +1,6 @@
-// The checkpoints tests/compiler/frontend/pt/write_pt_files.py writes with Debian's torch, made
-// once per test process in a temporary folder.
+// The checkpoints tests/compiler/frontend/pt/write_pt_files.py writes with Debian's torch: the
+// folder the ctest fixture pt_files wrote ($NEUROTILE_PT_FILES), else made once per test process
+// in a temporary folder.
 #pragma once
 
 #include <optional>

@@ -109,7 +109,7 @@ TEST(PtReader, LightningCheckpointTakesItsStateDictAndListsEveryOtherEntryAsSkip
   EXPECT_EQ(skipped_what(c, "epoch"), "int 3");
   EXPECT_EQ(skipped_what(c, "pytorch-lightning_version"), "string '1.9.0'");
   // Adam's exp_avg and exp_avg_sq of the 4 parameters, and its step counters (tensors in 1.13).
-  EXPECT_CONTAINS(skipped_what(c, "optimizer_states"), "list of 1 item (");
+  EXPECT_EQ(skipped_what(c, "optimizer_states"), "list of 1 item (12 tensors)");
   EXPECT_EQ(skipped_what(c, "hyper_parameters"), "dict of 3 entries");
 }
 
@@ -212,8 +212,9 @@ TEST(PtReader, PtAndSafetensorsOfTheSameWeightsGiveIdenticalTensorsAndIdenticalT
   const frontend::ModelConfig config = frontend::load_model_config("tiny");
   const frontend::SyntheticCheckpoint synthetic =
       frontend::make_synthetic_checkpoint(config, 3, 2, frontend::SieForm::training);
-  const std::string safetensors = dir + "/tiny.safetensors";
-  const std::string pt = dir + "/tiny.pt";
+  const std::string tiny_dir = testing_paths::temp_dir("pt-tiny");
+  const std::string safetensors = tiny_dir + "/tiny.safetensors";
+  const std::string pt = tiny_dir + "/tiny.pt";
   frontend::write_safetensors(safetensors, synthetic.tensors, synthetic.metadata);
   ASSERT_EQ(pt_testing::convert_to_pt(safetensors, pt), 0) << testing_helpers::read_file(pt + ".log");
   const Checkpoint a = frontend::read_checkpoint(safetensors);

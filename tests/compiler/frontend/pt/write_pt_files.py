@@ -175,8 +175,14 @@ def write_hostile(out):
 
 
 def write_all(out):
+    complete = os.path.join(out, "complete")
+    for stale in ["complete", "ran_os_system", "ran_eval", "ran_stack_global"]:
+        if os.path.exists(os.path.join(out, stale)):
+            os.remove(os.path.join(out, stale))
     write_well_formed(out)
     write_hostile(out)
+    with open(complete, "w") as f:  # written last: the folder is whole
+        f.write("write_pt_files.py\n")
 
 
 def write_well_formed(out):
