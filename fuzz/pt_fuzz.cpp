@@ -1,6 +1,7 @@
 // Fuzz target: the PyTorch .pt reader (compiler/frontend/pt_*.cpp, pickle_machine.cpp) on any
 // bytes, from memory (read_pt_buffer). A refusal (ir::Error) is the expected answer to a bad
-// file; anything else is a finding. argparse.Namespace is allowed as an inert global, so records
+// file; anything else is a finding. argparse.Namespace and __main__.AttributeDict (the seeds' dict
+// subclass) are allowed as inert globals, so records
 // are reached too; a file that reads is read again with --state-dict-key set to each of its
 // skipped entries, so the named path is walked as well.
 //
@@ -118,7 +119,7 @@ void check(const frontend::Checkpoint& checkpoint) {
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string_view bytes(reinterpret_cast<const char*>(data), size);
   frontend::CheckpointOptions options;
-  options.inert_globals = {"argparse.Namespace"};
+  options.inert_globals = {"argparse.Namespace", "__main__.AttributeDict"};
   try {
     const frontend::Checkpoint checkpoint = frontend::read_pt_buffer(bytes, "input.pt", options);
     check(checkpoint);

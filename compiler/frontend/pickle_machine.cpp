@@ -602,7 +602,8 @@ class Machine {
         Value* value = pop();
         Value* key = pop();
         Value* dict = top();
-        if (dict->kind != Kind::dict) fail(fmt::format("on a {}, not a dict", kind_name(dict->kind)));
+        if (dict->kind != Kind::dict && dict->kind != Kind::record)
+          fail(fmt::format("on a {}, not a dict", kind_name(dict->kind)));
         dict->items.push_back(key);
         dict->items.push_back(value);
         return;
@@ -610,7 +611,8 @@ class Machine {
       case 'u': {
         std::vector<Value*> items = pop_mark();
         Value* dict = top();
-        if (dict->kind != Kind::dict) fail(fmt::format("on a {}, not a dict", kind_name(dict->kind)));
+        if (dict->kind != Kind::dict && dict->kind != Kind::record)
+          fail(fmt::format("on a {}, not a dict", kind_name(dict->kind)));
         if (items.size() % 2) fail("has a key without a value (the pickle is damaged)");
         dict->items.insert(dict->items.end(), items.begin(), items.end());
         return;
@@ -618,7 +620,8 @@ class Machine {
       case 'a': {
         Value* value = pop();
         Value* list = top();
-        if (list->kind != Kind::list) fail(fmt::format("on a {}, not a list", kind_name(list->kind)));
+        if (list->kind != Kind::list && list->kind != Kind::record)
+          fail(fmt::format("on a {}, not a list", kind_name(list->kind)));
         list->items.push_back(value);
         return;
       }
@@ -627,7 +630,7 @@ class Machine {
         std::vector<Value*> items = pop_mark();
         Value* list = top();
         const Kind want = op == 'e' ? Kind::list : Kind::set;
-        if (list->kind != want)
+        if (list->kind != want && list->kind != Kind::record)
           fail(fmt::format("on a {}, not a {}", kind_name(list->kind), kind_name(want)));
         list->items.insert(list->items.end(), items.begin(), items.end());
         return;

@@ -30,7 +30,9 @@ enum class Kind {
   tensor,       // tensor: a view into a storage
   dtype,        // text: "float32"
   device,       // text: "cpu", "cuda:0"
-  record,       // an instance of an inert global: text: its name, items: its arguments
+  // An instance of an inert global: text: its name; items: its arguments, then whatever the
+  // pickle adds to it (its state; its items when it subclasses dict or list).
+  record,
 };
 
 // What an allowed global stands for.

@@ -173,7 +173,7 @@ TEST(PtReader, NoDictOfTensorsWhereWeightsAreLookedForListsTheDictsThatHoldTenso
   EXPECT_EQ(frontend::read_pt(dir + "/unnamed_weights.pt", options).tensors.count("a.w"), 1u);
 }
 
-TEST(PtReader, AGlobalOutsideTheAllowListIsRefusedNamingAllowGlobalAndIsInertWhenAllowed) {
+TEST(PtReader, GlobalsOutsideTheAllowListAreRefusedNamingAllowGlobalAndAreInertRecordsWhenAllowed) {
   REQUIRE_PT_FILES(dir);
   const std::string path = dir + "/namespace.pt";
   const std::string message = message_of([&] { frontend::read_pt(path); });
@@ -182,9 +182,14 @@ TEST(PtReader, AGlobalOutsideTheAllowListIsRefusedNamingAllowGlobalAndIsInertWhe
   EXPECT_CONTAINS(message, "--allow-global argparse.Namespace");
   CheckpointOptions options;
   options.inert_globals = {"argparse.Namespace"};
+  EXPECT_CONTAINS(message_of([&] { frontend::read_pt(path, options); }),
+                  "GLOBAL '__main__.AttributeDict' while building 'hyper_parameters'");
+  options.inert_globals.push_back("__main__.AttributeDict");
   const Checkpoint c = frontend::read_pt(path, options);
   EXPECT_EQ(c.tensors.at("w").data, (std::vector<double>{1, 1}));
   EXPECT_EQ(skipped_what(c, "args"), "argparse.Namespace record (inert, never called)");
+  EXPECT_EQ(skipped_what(c, "hyper_parameters"),
+            "__main__.AttributeDict record (inert, never called) (1 tensor)");
 }
 
 TEST(PtReader, LegacyFormatIsRefusedWithTheResaveRecipe) {

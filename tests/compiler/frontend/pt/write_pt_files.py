@@ -82,6 +82,10 @@ def write_archive(path, pickle_bytes, storages, folder="archive", byteorder=b"li
         z.writestr(f"{folder}/version", b"3\n")
 
 
+class AttributeDict(dict):
+    """As Lightning's hyper-parameters: a dict subclass, pickled as NEWOBJ then SETITEMS."""
+
+
 class FakeStorage:
     def __init__(self, key, type_, numel):
         self.key, self.type, self.numel = key, type_, numel
@@ -199,7 +203,8 @@ def write_well_formed(out):
                 "config": {"lr": 0.1}}, os.path.join(out, "two_dicts.pt"))
     torch.save({"weights": {"a": {"w": torch.ones(1)}}, "step": 1},
                os.path.join(out, "unnamed_weights.pt"))
-    torch.save({"state_dict": {"w": torch.ones(2)}, "args": argparse.Namespace(lr=0.1, depth=2)},
+    torch.save({"state_dict": {"w": torch.ones(2)}, "args": argparse.Namespace(lr=0.1, depth=2),
+                "hyper_parameters": AttributeDict(lr=0.1, warmup=torch.zeros(1))},
                os.path.join(out, "namespace.pt"))
     for protocol in (2, 3, 4, 5):
         torch.save(views_checkpoint(), os.path.join(out, f"protocol{protocol}.pt"),
