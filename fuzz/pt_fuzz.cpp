@@ -1,9 +1,8 @@
 // Fuzz target: the PyTorch .pt reader (compiler/frontend/pt_*.cpp, pickle_machine.cpp) on any
 // bytes, from memory (read_pt_buffer). A refusal (ir::Error) is the expected answer to a bad
 // file; anything else is a finding. argparse.Namespace and __main__.AttributeDict (the seeds' dict
-// subclass) are allowed as inert globals, so records
-// are reached too; a file that reads is read again with --state-dict-key set to each of its
-// skipped entries, so the named path is walked as well.
+// subclass) are allowed as inert globals, so records are reached too; a file that reads is read
+// again with --state-dict-key set to each of its skipped entries, so the named path is walked.
 //
 // LLVMFuzzerCustomMutator is structure-aware: libzip checks every entry's CRC, so a byte flipped
 // inside data.pkl would only ever test the CRC check. Most mutations therefore unpack the
