@@ -2,6 +2,7 @@
 // and Lightning-style dicts, every pickle protocol, and the same weights as safetensors.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 
@@ -133,6 +134,30 @@ TEST(PtReader, EveryPickleProtocolFrom2To5ReadsTheSameTensors) {
       EXPECT_EQ(c.tensors.at(key).data, tensor.data) << protocol << " " << key;
     }
   }
+}
+
+TEST(PtReader, ADeflatedArchiveReadsTheSameTensorsAsTheStoredOne) {
+  REQUIRE_PT_FILES(dir);
+  const Checkpoint stored = frontend::read_pt(dir + "/views.pt");
+  const Checkpoint deflated = frontend::read_pt(dir + "/deflated.pt");
+  ASSERT_EQ(deflated.tensors.size(), stored.tensors.size());
+  for (const auto& [key, tensor] : stored.tensors)
+    EXPECT_EQ(deflated.tensors.at(key).data, tensor.data) << key;
+}
+
+TEST(PtReader, DigitsInTheStateDictKeyIndexListsAndMatchIntegerKeys) {
+  REQUIRE_PT_FILES(dir);
+  CheckpointOptions options;
+  // Adam's state: {param index: {"step", "exp_avg", "exp_avg_sq"}} in the first optimizer.
+  options.state_dict_key = "optimizer_states.0.state";
+  const Checkpoint c = frontend::read_pt(dir + "/lightning.pt", options);
+  EXPECT_EQ(c.tensors.size(), 12u);
+  EXPECT_EQ(c.tensors.at("0.exp_avg").shape, (ir::Shape{2, 3}));
+  EXPECT_EQ(c.tensors.at("3.exp_avg_sq").shape, ir::Shape{2});
+  std::vector<std::string> keys = skipped_keys(c);
+  EXPECT_EQ(keys.front(), "epoch");
+  EXPECT_NE(std::find(keys.begin(), keys.end(), "optimizer_states.0.param_groups"), keys.end());
+  EXPECT_NE(std::find(keys.begin(), keys.end(), "state_dict"), keys.end());
 }
 
 TEST(PtReader, StateDictKeyPicksTheNamedDictAndListsItsSiblingsAsSkipped) {

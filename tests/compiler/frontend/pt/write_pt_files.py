@@ -211,6 +211,12 @@ def write_well_formed(out):
                    pickle_protocol=protocol)
     torch.save(views_checkpoint(), os.path.join(out, "legacy.pt"),
                _use_new_zipfile_serialization=False)
+    # The same archive re-zipped with DEFLATE (as a zip tool would): torch.save itself stores.
+    with zipfile.ZipFile(os.path.join(out, "views.pt")) as z:
+        entries = [(info.filename, z.read(info.filename)) for info in z.infolist()]
+    with zipfile.ZipFile(os.path.join(out, "deflated.pt"), "w", zipfile.ZIP_DEFLATED) as z:
+        for name, data in entries:
+            z.writestr(name, data)
 
 
 def convert(source, target):
