@@ -88,11 +88,12 @@ Checkpoint read_checkpoint(const std::string& path, const CheckpointOptions& opt
                       "': a safetensors file holds no Python objects; drop --allow-global");
     return read_safetensors(path);
   }
-  if (extension == ".pt" || extension == ".pth") return read_pt(path, options);
+  // Lightning's .ckpt is a torch.save archive too.
+  if (extension == ".pt" || extension == ".pth" || extension == ".ckpt") return read_pt(path, options);
   throw ir::Error("cannot read checkpoint '" + path + "': " +
                   (extension.empty() ? std::string("it has no file extension")
                                      : "unknown extension '" + extension + "'") +
-                  "; supported extensions: .safetensors, .pt, .pth");
+                  "; supported extensions: .safetensors, .pt, .pth, .ckpt");
 }
 
 CheckpointReader::CheckpointReader(const Checkpoint& checkpoint) : checkpoint_(checkpoint) {}

@@ -45,7 +45,7 @@ struct CheckpointOptions {
   std::optional<std::string> state_dict_key;
   // .pt: globals ("module.name", --allow-global) whose instances are read as inert records that
   // are never called and are listed as skipped, instead of refusing the file
-  // (docs/pt-reader.md, "What is refused").
+  // (docs/pt-reader.md, "The unpickler runs no code").
   std::vector<std::string> inert_globals;
 };
 
@@ -71,7 +71,7 @@ Checkpoint read_pt(const std::string& path, const CheckpointOptions& options = {
 Checkpoint read_pt_buffer(std::string_view bytes, const std::string& name,
                           const CheckpointOptions& options = {});
 
-// Reads a checkpoint by its extension: .safetensors, or .pt/.pth (read_pt). A safetensors
+// Reads a checkpoint by its extension: .safetensors, or .pt/.pth/.ckpt (read_pt). A safetensors
 // file is one flat dict: a `state_dict_key` other than "" is an error for it, and so is an
 // `inert_globals` list.
 Checkpoint read_checkpoint(const std::string& path, const CheckpointOptions& options = {});

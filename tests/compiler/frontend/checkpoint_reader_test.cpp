@@ -168,7 +168,7 @@ TEST_F(ReadCheckpoint, SafetensorsExtensionReadsTheFileInAnyLetterCase) {
 }
 
 TEST_F(ReadCheckpoint, PyTorchExtensionsAreReadAsPyTorchCheckpoints) {
-  for (const std::string name : {"model.pt", "model.PTH"})
+  for (const std::string name : {"model.pt", "model.PTH", "last.ckpt"})
     expect_error([&] { frontend::read_checkpoint(name); },
                  {"cannot read PyTorch checkpoint '" + name + "'", "cannot be opened"});
 }
@@ -184,7 +184,7 @@ TEST_F(ReadCheckpoint, SafetensorsRefusesAllowGlobalAsItHoldsNoPythonObjects) {
 
 TEST_F(ReadCheckpoint, OtherExtensionsAreRefusedListingTheSupportedOnes) {
   expect_error([&] { frontend::read_checkpoint("weights.bin"); },
-               {"weights.bin", "'.bin'", "supported extensions: .safetensors, .pt, .pth"});
+               {"weights.bin", "'.bin'", "supported extensions: .safetensors, .pt, .pth, .ckpt"});
   expect_error([&] { frontend::read_checkpoint("weights"); },
                {"no file extension", "supported extensions: .safetensors"});
 }

@@ -94,7 +94,7 @@ TEST(PtReader, NestedDictsAreFlattenedWithDots) {
 
 TEST(PtReader, LightningCheckpointTakesItsStateDictAndListsEveryOtherEntryAsSkipped) {
   REQUIRE_PT_FILES(dir);
-  const Checkpoint c = frontend::read_checkpoint(dir + "/lightning.pt");
+  const Checkpoint c = frontend::read_checkpoint(dir + "/lightning.ckpt");
   EXPECT_EQ(c.state_dict_key, "state_dict");
   std::vector<std::string> keys;
   for (const auto& [key, tensor] : c.tensors) keys.push_back(key);
@@ -150,7 +150,7 @@ TEST(PtReader, DigitsInTheStateDictKeyIndexListsAndMatchIntegerKeys) {
   CheckpointOptions options;
   // Adam's state: {param index: {"step", "exp_avg", "exp_avg_sq"}} in the first optimizer.
   options.state_dict_key = "optimizer_states.0.state";
-  const Checkpoint c = frontend::read_pt(dir + "/lightning.pt", options);
+  const Checkpoint c = frontend::read_pt(dir + "/lightning.ckpt", options);
   EXPECT_EQ(c.tensors.size(), 12u);
   EXPECT_EQ(c.tensors.at("0.exp_avg").shape, (ir::Shape{2, 3}));
   EXPECT_EQ(c.tensors.at("3.exp_avg_sq").shape, ir::Shape{2});
@@ -227,8 +227,8 @@ TEST(PtReader, LegacyFormatIsRefusedWithTheResaveRecipe) {
 
 TEST(PtReader, ReadPtBufferReadsWhatReadPtReadsFromTheFile) {
   REQUIRE_PT_FILES(dir);
-  const std::string bytes = testing_helpers::read_file(dir + "/lightning.pt");
-  const Checkpoint from_file = frontend::read_pt(dir + "/lightning.pt");
+  const std::string bytes = testing_helpers::read_file(dir + "/lightning.ckpt");
+  const Checkpoint from_file = frontend::read_pt(dir + "/lightning.ckpt");
   const Checkpoint from_memory = frontend::read_pt_buffer(bytes, "memory.pt");
   EXPECT_EQ(from_memory.path, "memory.pt");
   ASSERT_EQ(from_memory.tensors.size(), from_file.tensors.size());

@@ -195,7 +195,7 @@ def write_well_formed(out):
     torch.save(views_checkpoint(), os.path.join(out, "views.pt"))
     torch.save({"encoder": {"layer": {"weight": values(torch.float32)}, "bias": torch.ones(3)},
                 "head.weight": torch.zeros(1, 2)}, os.path.join(out, "nested.pth"))
-    torch.save(lightning_checkpoint(), os.path.join(out, "lightning.pt"))
+    torch.save(lightning_checkpoint(), os.path.join(out, "lightning.ckpt"))
     torch.save({"model": {"module.encoder.weight": values(torch.float32),
                           "module.encoder.bias": torch.ones(3)}, "epoch": 1},
                os.path.join(out, "ddp.pt"))
