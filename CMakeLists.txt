@@ -12,15 +12,34 @@ endif()
 option(NEUROTILE_WERROR "Treat warnings as errors" ON)
 option(NEUROTILE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(NEUROTILE_TESTS "Build the tests" ON)
+# The libFuzzer targets of fuzz/ (clang only, docs/reliability.md): the libraries they read with
+# and the targets, instrumented; no CLI, tests or benchmarks. The g++ build replays fuzz/
+# through the same targets instead.
+option(NEUROTILE_FUZZ "Build only the libFuzzer targets (clang: build-fuzz, tools/fuzz.sh)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
-# g++ 12 reports -Wrestrict falsely on `"literal" + std::string` at -O2 (GCC PR 105329).
-add_compile_options(-Wno-restrict)
+# g++ 12 reports -Wrestrict falsely on `"literal" + std::string` at -O2 (GCC PR 105329); clang
+# has no such warning.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  add_compile_options(-Wno-restrict)
+endif()
 if(NEUROTILE_WERROR)
   add_compile_options(-Werror)
 endif()
 if(NEUROTILE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(NEUROTILE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "NEUROTILE_FUZZ needs clang (libFuzzer): configure with "
+                        "-DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14")
+  endif()
+  # Every library instrumented for coverage and the sanitizers; the fuzz targets add libFuzzer's
+  # main when they link (-fsanitize=fuzzer, fuzz/CMakeLists.txt).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -103,6 +122,23 @@ target_link_libraries(neurotile_compiler PUBLIC neurotile_input neurotile_runtim
 target_include_directories(neurotile_compiler PRIVATE ${METIS_INCLUDE_DIR})
 target_link_libraries(neurotile_compiler PRIVATE hdf5::hdf5)
 
+# Where the installed CLI finds models/ (the install rules below).
+include(GNUInstallDirs)
+set(install_models_dir ${CMAKE_INSTALL_DATADIR}/neurotile/models)
+file(RELATIVE_PATH install_models_from_bin /${CMAKE_INSTALL_BINDIR} /${install_models_dir})
+# Only the file that looks for models/ in the source tree and beside the executable carries
+# those paths, so the other objects do not depend on where the checkout lies.
+set_source_files_properties(
+  ${CMAKE_SOURCE_DIR}/runtime/model_folders.cpp
+  PROPERTIES COMPILE_DEFINITIONS
+  "NEUROTILE_SOURCE_DIR=\"${CMAKE_SOURCE_DIR}\";NEUROTILE_MODELS_FROM_BIN=\"${install_models_from_bin}\"")
+
+# The fuzz build ends here: the fuzz targets read with the libraries above.
+if(NEUROTILE_FUZZ)
+  add_subdirectory(fuzz)
+  return()
+endif()
+
 neurotile_library(neurotile_sim sim)
 target_link_libraries(neurotile_sim PUBLIC neurotile_runtime neurotile_ir)
 
@@ -123,9 +159,6 @@ target_link_libraries(neurotile PRIVATE neurotile_compiler neurotile_sim neuroti
 # `cmake --install`: the CLI in <prefix>/bin, the model configs, hardware profiles and the
 # vocabulary in <prefix>/share/neurotile/models, where the installed CLI looks for them
 # (runtime/model_folders.h) before the copies built into it.
-include(GNUInstallDirs)
-set(install_models_dir ${CMAKE_INSTALL_DATADIR}/neurotile/models)
-file(RELATIVE_PATH install_models_from_bin /${CMAKE_INSTALL_BINDIR} /${install_models_dir})
 install(TARGETS neurotile RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 file(GLOB installed_configs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/models/*.json)
 file(GLOB installed_profiles CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/models/hw/*.json)
@@ -134,16 +167,10 @@ install(FILES ${installed_configs} DESTINATION ${install_models_dir})
 install(FILES ${installed_profiles} DESTINATION ${install_models_dir}/hw)
 install(FILES ${installed_vocabularies} DESTINATION ${install_models_dir}/vocab)
 
-# Only the file that looks for models/ in the source tree and beside the executable carries
-# those paths, so the other objects do not depend on where the checkout lies.
-set_source_files_properties(
-  ${CMAKE_SOURCE_DIR}/runtime/model_folders.cpp
-  PROPERTIES COMPILE_DEFINITIONS
-  "NEUROTILE_SOURCE_DIR=\"${CMAKE_SOURCE_DIR}\";NEUROTILE_MODELS_FROM_BIN=\"${install_models_from_bin}\"")
-
 add_subdirectory(bench)
 
 if(NEUROTILE_TESTS)
   enable_testing()
   add_subdirectory(tests)
+  add_subdirectory(fuzz)  # the fuzz targets replaying their regressions and seeds
 endif()

@@ -14,6 +14,7 @@ packages=(
   libopenblas0-pthread  # an optimised BLAS for python3-torch (Debian's default is the reference one)
   libblas3  # the reference BLAS, which the torch twin's msign keeps (models/torch/reference_blas.py)
   chromium  # the view test renders its SVG headless
+  clang-14 libclang-rt-14-dev  # the libFuzzer build (build-fuzz, tools/fuzz.sh, docs/reliability.md)
   time  # /usr/bin/time: bench/run.sh's CPU and peak memory (its --quick test runs in ctest)
 )
 
