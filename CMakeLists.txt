@@ -38,8 +38,10 @@ if(NEUROTILE_FUZZ)
   endif()
   # Every library instrumented for coverage and the sanitizers; the fuzz targets add libFuzzer's
   # main when they link (-fsanitize=fuzzer, fuzz/CMakeLists.txt).
+  # -O1 and line tables: what libFuzzer recommends, quicker to build than -O3, and stack traces
+  # with lines.
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
-                      -fno-sanitize-recover=undefined)
+                      -fno-sanitize-recover=undefined -O1 -gline-tables-only)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -117,7 +119,14 @@ add_dependencies(neurotile_runtime neurotile_schema)
 neurotile_library(neurotile_input input)
 target_link_libraries(neurotile_input PUBLIC neurotile_ir neurotile_embedded nlohmann_json::nlohmann_json PNG::PNG)
 
-neurotile_library(neurotile_compiler compiler)
+# The fuzz build takes only the compiler's front end (compiler/frontend: the checkpoint, config and
+# NIR readers, which use nothing else of compiler/), under the same name, so a fuzz target links
+# the same libraries in both builds.
+if(NEUROTILE_FUZZ)
+  neurotile_library(neurotile_compiler compiler/frontend)
+else()
+  neurotile_library(neurotile_compiler compiler)
+endif()
 target_link_libraries(neurotile_compiler PUBLIC neurotile_input neurotile_runtime neurotile_ir neurotile_embedded nlohmann_json::nlohmann_json ${METIS_LIBRARY})
 target_include_directories(neurotile_compiler PRIVATE ${METIS_INCLUDE_DIR})
 target_link_libraries(neurotile_compiler PRIVATE hdf5::hdf5)

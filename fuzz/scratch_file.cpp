@@ -13,11 +13,20 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string make_folder() {
+// $TMPDIR when set, else /dev/shm (memory: rewriting a file there per input costs no disk
+// writeback, which on ext4 replacing a file's contents forces at every close), else /tmp.
+std::string base_folder() {
   const char* tmp = std::getenv("TMPDIR");
-  std::string pattern = std::string(tmp && *tmp ? tmp : "/tmp") + "/neurotile-fuzz-XXXXXX";
+  if (tmp && *tmp) return tmp;
+  std::error_code ec;
+  if (fs::is_directory("/dev/shm", ec) && access("/dev/shm", W_OK) == 0) return "/dev/shm";
+  return "/tmp";
+}
+
+std::string make_folder() {
+  std::string pattern = base_folder() + "/neurotile-fuzz-XXXXXX";
   if (mkdtemp(pattern.data()) == nullptr) {
-    std::perror("neurotile fuzz: cannot create a scratch folder under $TMPDIR");
+    std::perror(("neurotile fuzz: cannot create a scratch folder in " + base_folder()).c_str());
     std::abort();
   }
   return pattern;
@@ -31,10 +40,7 @@ void remove_folder() {
 }  // namespace
 
 const std::string& scratch_folder() {
-  static const std::string folder = [] {
-    std::string made = make_folder();
-    return made;
-  }();
+  static const std::string folder = make_folder();
   static const bool registered = std::atexit(remove_folder) == 0;
   (void)registered;
   return folder;

@@ -1,6 +1,6 @@
 // Fuzz inputs as files, for the readers that take a path (read_safetensors, load_observation,
-// WordPiece::load): one file per name in a folder of its own under $TMPDIR (or /tmp), made on
-// first use and removed when the process exits.
+// WordPiece::load): one file per name in a folder of its own under $TMPDIR (else /dev/shm, else
+// /tmp), made on first use and removed when the process exits.
 #pragma once
 
 #include <cstddef>

@@ -34,7 +34,7 @@ fi
 target="$1"
 seconds="$2"
 shift 2
-targets | grep -qx -- "$target" || { echo "fuzz.sh: no target '$target' (fuzz/${target}_fuzz.cpp)" >&2; usage; }
+[ -f "$root/fuzz/${target}_fuzz.cpp" ] || { echo "fuzz.sh: no target '$target' (fuzz/${target}_fuzz.cpp)" >&2; usage; }
 [[ "$seconds" =~ ^[0-9]+$ ]] || { echo "fuzz.sh: SECONDS must be a whole number, not '$seconds'" >&2; usage; }
 
 if [ ! -f "$build/CMakeCache.txt" ]; then

@@ -111,7 +111,10 @@ int64_t last_axis(const NodeRun& run) {
 void run_batchnorm(NodeRun& run) {
   run.expect_inputs(1, 1);
   const Shape& xs = run.input(0).shape;
-  const auto [outer, channels, inner] = channel_layout(run, "batchnorm");
+  // Plain variables, not a structured binding: the lambdas below capture them (clang 14
+  // cannot capture structured bindings).
+  const ChannelLayout layout = channel_layout(run, "batchnorm");
+  const int64_t outer = layout.outer, channels = layout.channels, inner = layout.inner;
   const Tensor& w = channel_param(run, "weight", channels);
   const Tensor& b = channel_param(run, "bias", channels);
   const Tensor& mean = channel_param(run, "running_mean", channels);
@@ -130,7 +133,10 @@ void run_batchnorm(NodeRun& run) {
 void run_normalize(NodeRun& run) {
   run.expect_inputs(1, 1);
   const Shape& xs = run.input(0).shape;
-  const auto [outer, channels, inner] = channel_layout(run, "normalize");
+  // Plain variables, not a structured binding: the lambdas below capture them (clang 14
+  // cannot capture structured bindings).
+  const ChannelLayout layout = channel_layout(run, "normalize");
+  const int64_t outer = layout.outer, channels = layout.channels, inner = layout.inner;
   const std::vector<double>& mean = run.node.attrs.get_floats("mean");
   const std::vector<double>& std_dev = run.node.attrs.get_floats("std");
   for (const auto* list : {&mean, &std_dev})

@@ -99,7 +99,10 @@ void run_slice(NodeRun& run) {
                 " (size " + std::to_string(xs[axis]) + ")");
   Shape out_shape = xs;
   out_shape[axis] = length;
-  const auto [outer, inner] = outer_inner(xs, axis);
+  // Plain variables, not a structured binding: the lambda below captures them (clang 14 cannot
+  // capture structured bindings).
+  const std::pair<int64_t, int64_t> outer_and_inner = outer_inner(xs, axis);
+  const int64_t outer = outer_and_inner.first, inner = outer_and_inner.second;
   copy_steps(run, out_shape, [&](int64_t t, std::vector<double>& y) {
     const std::vector<double>& x = run.input(0).at(t);
     for (int64_t o = 0; o < outer; ++o) {
