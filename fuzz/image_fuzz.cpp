@@ -6,9 +6,9 @@
 #include <cstdint>
 #include <string_view>
 
+#include "fuzz/refusal.h"
 #include "input/image_io.h"
 #include "input/image_resize.h"
-#include "fuzz/refusal.h"
 #include "ir/error.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -4,8 +4,8 @@
 #include <cstdint>
 #include <string_view>
 
-#include "input/npy.h"
 #include "fuzz/refusal.h"
+#include "input/npy.h"
 #include "ir/error.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

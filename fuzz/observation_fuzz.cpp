@@ -7,11 +7,11 @@
 #include <cstdint>
 #include <string>
 
+#include "fuzz/refusal.h"
 #include "fuzz/scratch_file.h"
 #include "input/default_vocabulary.h"
 #include "input/image_io.h"
 #include "input/observation.h"
-#include "fuzz/refusal.h"
 #include "ir/error.h"
 
 namespace {

@@ -4,8 +4,8 @@
 #include <cstdint>
 
 #include "compiler/frontend/checkpoint.h"
-#include "fuzz/scratch_file.h"
 #include "fuzz/refusal.h"
+#include "fuzz/scratch_file.h"
 #include "ir/error.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
