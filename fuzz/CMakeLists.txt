@@ -61,3 +61,10 @@ neurotile_fuzz_target(observation neurotile_input)
 neurotile_fuzz_target(image neurotile_input)
 neurotile_fuzz_target(npy neurotile_input)
 neurotile_fuzz_target(vocabulary neurotile_input)
+
+# A replay that would test nothing fails: a missing folder is an error, not an empty pass.
+if(NOT NEUROTILE_FUZZ)
+  add_test(NAME fuzz_replay_fails_on_a_missing_folder
+           COMMAND fuzz_replay_npy ${CMAKE_CURRENT_SOURCE_DIR}/regressions/no-such-target)
+  set_tests_properties(fuzz_replay_fails_on_a_missing_folder PROPERTIES WILL_FAIL TRUE)
+endif()

@@ -14,6 +14,14 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size);
 
+// libFuzzer's own mutator, which a target's LLVMFuzzerCustomMutator calls. A replay never
+// mutates, so this only lets such a target link without libFuzzer; it changes nothing.
+extern "C" size_t LLVMFuzzerMutate(uint8_t* data, size_t size, size_t max_size) {
+  (void)data;
+  (void)max_size;
+  return size;
+}
+
 namespace {
 
 namespace fs = std::filesystem;
