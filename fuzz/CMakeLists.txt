@@ -48,6 +48,14 @@ function(neurotile_fuzz_target name)
   set_tests_properties(fuzz_${name}_seeds_are_read_cleanly PROPERTIES FIXTURES_REQUIRED fuzz_seeds)
 endfunction()
 
+# A replay that would test nothing fails: a missing folder is an error, not an empty pass (the
+# replay of the npy target, defined below).
+if(NOT NEUROTILE_FUZZ)
+  add_test(NAME fuzz_replay_fails_on_a_missing_folder
+           COMMAND fuzz_replay_npy ${CMAKE_CURRENT_SOURCE_DIR}/regressions/no-such-target)
+  set_tests_properties(fuzz_replay_fails_on_a_missing_folder PROPERTIES WILL_FAIL TRUE)
+endif()
+
 # Every libFuzzer executable: `cmake --build build-fuzz --target fuzz_targets`.
 if(NEUROTILE_FUZZ)
   add_custom_target(fuzz_targets ALL)
@@ -61,10 +69,3 @@ neurotile_fuzz_target(observation neurotile_input)
 neurotile_fuzz_target(image neurotile_input)
 neurotile_fuzz_target(npy neurotile_input)
 neurotile_fuzz_target(vocabulary neurotile_input)
-
-# A replay that would test nothing fails: a missing folder is an error, not an empty pass.
-if(NOT NEUROTILE_FUZZ)
-  add_test(NAME fuzz_replay_fails_on_a_missing_folder
-           COMMAND fuzz_replay_npy ${CMAKE_CURRENT_SOURCE_DIR}/regressions/no-such-target)
-  set_tests_properties(fuzz_replay_fails_on_a_missing_folder PROPERTIES WILL_FAIL TRUE)
-endif()
