@@ -3,6 +3,7 @@
 #include <png.h>
 
 #include <csetjmp>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 
@@ -14,6 +15,10 @@
 
 namespace input {
 namespace {
+
+// Deflate's best compression: 1032 bytes out per byte in (RFC 1951: a 258-byte match coded in
+// 2 bits).
+constexpr uint64_t kMaxDeflateRatio = 1032;
 
 struct PngReader {
   std::string_view bytes;
@@ -118,6 +123,19 @@ bool run_decoder(PngReader& reader, RgbImage& image) {
   if (int64_t{width} * int64_t{height} > kMaxImagePixels) {
     std::snprintf(reader.message, sizeof reader.message, "%ux%u pixels is more than the limit of %lld",
                   width, height, static_cast<long long>(kMaxImagePixels));
+    return false;
+  }
+  // Deflate packs at most 1032 bytes into one (a 258-byte match in 2 bits), so the file must
+  // hold at least rows x (filter byte + row bytes) / 1032 bytes: a short file declaring a large
+  // image is refused here, before its pixels are allocated.
+  const uint64_t raw_bytes = uint64_t{height} * (uint64_t{png_get_rowbytes(h.png, h.info)} + 1);
+  if (raw_bytes > kMaxDeflateRatio * uint64_t{reader.bytes.size()}) {
+    std::snprintf(reader.message, sizeof reader.message,
+                  "%ux%u pixels need at least %llu bytes of compressed pixel data, but the file has "
+                  "%zu bytes (truncated or corrupt)",
+                  width, height,
+                  static_cast<unsigned long long>((raw_bytes + kMaxDeflateRatio - 1) / kMaxDeflateRatio),
+                  reader.bytes.size());
     return false;
   }
   if (color_type == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(h.png);

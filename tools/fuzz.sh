@@ -8,8 +8,10 @@
 # (fuzz_make_seeds) into build-fuzz/fuzz-seeds/TARGET, and fuzzes with the working corpus
 # build-fuzz/corpus/TARGET (kept between runs; new inputs are added there). Exits non-zero on a
 # finding (crash, sanitizer report, uncaught exception, timeout, out of memory), the reproducer
-# left in build-fuzz/findings/TARGET/. Extra arguments go to libFuzzer after the defaults, so
-# they win (e.g. -runs=1000000, -jobs=1). BUILD_DIR overrides build-fuzz.
+# left in build-fuzz/findings/TARGET/. One allocation above 128 MiB is a finding too: a fuzz input
+# is a few KiB, and a reader's memory must be bounded by what its file holds. Extra arguments go
+# to libFuzzer after the defaults, so they win (e.g. -runs=1000000, -malloc_limit_mb=512).
+# BUILD_DIR overrides build-fuzz.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 build="${BUILD_DIR:-$root/build-fuzz}"
@@ -57,7 +59,8 @@ regressions=()
 echo "fuzz.sh: $target for ${seconds} s; corpus $corpus, findings in $findings"
 status=0
 "$build/fuzz/${target}_fuzz" "$corpus" "$seeds" "${regressions[@]}" \
-  -max_total_time="$seconds" -rss_limit_mb=2048 -timeout=10 -print_final_stats=1 \
+  -max_total_time="$seconds" -rss_limit_mb=2048 -malloc_limit_mb=128 -timeout=10 \
+  -print_final_stats=1 \
   -artifact_prefix="$findings/" "$@" || status=$?
 if [ "$status" -ne 0 ]; then
   echo "fuzz.sh: $target found a problem (exit $status); reproducer(s) in $findings:" >&2

@@ -209,6 +209,30 @@ TEST(ImageIo, PngDeclaringAHugeImageIsRefused) {
   EXPECT_TRUE(contains(message, "limit")) << message;
 }
 
+TEST(ImageIo, ShortPngDeclaringALargeImageIsRefusedBeforeAllocatingItsPixels) {
+  std::string png = input::encode_png(random_image(2, 2, 4));
+  // Patch the IHDR to 16384 x 4096 (within the pixel limits, 192 MiB of RGB) and fix its CRC:
+  // the file's few bytes cannot hold that many pixels, however well compressed.
+  png[16] = 0, png[17] = 0, png[18] = 0x40, png[19] = 0;
+  png[20] = 0, png[21] = 0, png[22] = 0x10, png[23] = 0;
+  const uint32_t crc = static_cast<uint32_t>(
+      crc32(crc32(0, nullptr, 0), reinterpret_cast<const unsigned char*>(png.data() + 12), 17));
+  for (int i = 0; i < 4; ++i) png[static_cast<size_t>(29 + i)] = static_cast<char>((crc >> (24 - 8 * i)) & 0xFF);
+  const std::string message = message_of([&] { input::decode_png(png, "short.png"); });
+  EXPECT_TRUE(contains(message, "short.png")) << message;
+  EXPECT_TRUE(contains(message, "16384x4096 pixels need at least")) << message;
+  EXPECT_TRUE(contains(message, "truncated or corrupt")) << message;
+}
+
+TEST(ImageIo, AllBlackPngCompressedAsFarAsDeflateGoesStillReads) {
+  RgbImage black;
+  black.width = 1024;
+  black.height = 1024;
+  black.rgb.assign(1024 * 1024 * 3, 0);
+  const RgbImage read = input::decode_png(input::encode_png(black), "black.png");
+  EXPECT_EQ(read.rgb, black.rgb);
+}
+
 TEST(ImageIo, TruncatedPngAtAnyLengthIsAnErrorNamingTheFile) {
   const std::string png = input::encode_png(random_image(13, 7, 5));
   for (size_t length = 0; length < png.size(); ++length) {
