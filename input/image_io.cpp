@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -108,6 +110,19 @@ RgbImage decode_image(std::string_view bytes, const std::string& origin) {
 }
 
 RgbImage read_image(const std::string& path) {
+  // Checked before reading: a device, pipe or huge file named as an image (an observation file
+  // names its images) would otherwise be read into memory without end.
+  std::error_code ec;
+  const std::filesystem::file_status status = std::filesystem::status(path, ec);
+  if (std::filesystem::exists(status) && !std::filesystem::is_regular_file(status))
+    throw ir::Error("cannot read the image '" + path +
+                    "': it is not a regular file (a folder, device or pipe); give a PNG or PPM file");
+  const std::uintmax_t file_bytes = std::filesystem::file_size(path, ec);
+  if (!ec && file_bytes > static_cast<std::uintmax_t>(kMaxImageFileBytes))
+    throw ir::Error("cannot read the image '" + path + "': it has " + std::to_string(file_bytes) +
+                    " bytes, more than any image within the limits needs (" +
+                    std::to_string(kMaxImageFileBytes) + ", for " + std::to_string(kMaxImagePixels) +
+                    " pixels); give a smaller PNG or PPM file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ir::Error("cannot open the image '" + path + "': no such file or not readable");
   std::stringstream buffer;

@@ -21,11 +21,16 @@ struct RgbImage {
 // gigabytes (a 224 x 224 camera frame is far below).
 constexpr int64_t kMaxImageSidePixels = 16384;
 constexpr int64_t kMaxImagePixels = int64_t{1} << 26;
+// The largest image file read: 5 bytes per pixel of the limit, more than an 8-bit RGBA PNG
+// stored without compression (4 bytes a pixel, a filter byte a row, a few bytes a block) or a PPM
+// (3 a pixel) holds.
+constexpr int64_t kMaxImageFileBytes = 5 * kMaxImagePixels;
 
 // Reads a PNG (8-bit grey, grey+alpha, RGB, RGBA or palette; alpha dropped, grey replicated to
 // RGB) or a binary PPM (P6, maxval 255), told apart by the first bytes, not the file name.
-// Throws ir::Error naming the file and the problem: missing, neither format, truncated, corrupt,
-// 16-bit or 1/2/4-bit grey samples, maxval other than 255, too large.
+// Throws ir::Error naming the file and the problem: missing, not a regular file, larger than
+// kMaxImageFileBytes, neither format, truncated, corrupt, 16-bit or 1/2/4-bit grey samples,
+// maxval other than 255, too large.
 RgbImage read_image(const std::string& path);
 
 // The same from bytes in memory; `origin` names them in errors.

@@ -6,6 +6,7 @@
 #include <zlib.h>
 
 #include <csetjmp>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <random>
@@ -171,6 +172,26 @@ TEST(ImageIo, MissingFileIsReportedByName) {
   const std::string path = testing_paths::temp_dir("image-io") + "/absent.png";
   const std::string message = message_of([&] { input::read_image(path); });
   EXPECT_TRUE(contains(message, path)) << message;
+}
+
+TEST(ImageIo, DeviceOrFolderNamedAsAnImageIsRefusedWithoutReadingIt) {
+  // /dev/zero would be read without end; a folder cannot be read.
+  const std::string device = message_of([] { input::read_image("/dev/zero"); });
+  EXPECT_TRUE(contains(device, "'/dev/zero'")) << device;
+  EXPECT_TRUE(contains(device, "not a regular file")) << device;
+  const std::string dir = testing_paths::temp_dir("image-io");
+  EXPECT_TRUE(contains(message_of([&] { input::read_image(dir); }), "not a regular file"));
+}
+
+TEST(ImageIo, FileLargerThanAnyImageWithinTheLimitsIsRefusedBeforeReading) {
+  const std::string path = testing_paths::temp_dir("image-io") + "/huge.png";
+  write_bytes(path, "");
+  // Sparse: no disk space is taken, and the reader must not read it.
+  std::filesystem::resize_file(path, static_cast<std::uintmax_t>(input::kMaxImageFileBytes) + 1);
+  const std::string message = message_of([&] { input::read_image(path); });
+  std::filesystem::remove(path);
+  EXPECT_TRUE(contains(message, path)) << message;
+  EXPECT_TRUE(contains(message, "more than any image within the limits needs")) << message;
 }
 
 TEST(ImageIo, FileThatIsNeitherPngNorPpmIsRefused) {
