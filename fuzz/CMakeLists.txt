@@ -20,6 +20,7 @@ file(GLOB seed_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/seeds/*.cpp
 add_executable(fuzz_make_seeds ${CMAKE_CURRENT_SOURCE_DIR}/make_seeds.cpp ${seed_sources})
 target_link_libraries(fuzz_make_seeds PRIVATE neurotile_compiler neurotile_input neurotile_runtime
                       neurotile_ir)
+target_compile_definitions(fuzz_make_seeds PRIVATE NEUROTILE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 set(fuzz_seeds_dir ${CMAKE_BINARY_DIR}/fuzz-seeds)
 
 if(NOT NEUROTILE_FUZZ)

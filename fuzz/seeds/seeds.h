@@ -16,6 +16,12 @@ std::map<std::string, SeedWriter>& seed_writers();
 // Writes `bytes` to folder/name (helper for the writers).
 void write_seed(const std::string& folder, const std::string& name, const std::string& bytes);
 
+// The source tree, for writers that run one of its scripts (e.g. a Python writer of test files).
+const std::string& source_dir();
+
+// Runs `command` through the shell; throws ir::Error naming it when it fails.
+void run_seed_command(const std::string& command);
+
 struct SeedRegistration {
   SeedRegistration(const std::string& name, SeedWriter writer) {
     seed_writers().emplace(name, std::move(writer));
