@@ -6,6 +6,7 @@
 #include <zlib.h>
 
 #include <csetjmp>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <random>
@@ -173,6 +174,26 @@ TEST(ImageIo, MissingFileIsReportedByName) {
   EXPECT_TRUE(contains(message, path)) << message;
 }
 
+TEST(ImageIo, DeviceOrFolderNamedAsAnImageIsRefusedWithoutReadingIt) {
+  // /dev/zero would be read without end; a folder cannot be read.
+  const std::string device = message_of([] { input::read_image("/dev/zero"); });
+  EXPECT_TRUE(contains(device, "'/dev/zero'")) << device;
+  EXPECT_TRUE(contains(device, "not a regular file")) << device;
+  const std::string dir = testing_paths::temp_dir("image-io");
+  EXPECT_TRUE(contains(message_of([&] { input::read_image(dir); }), "not a regular file"));
+}
+
+TEST(ImageIo, FileLargerThanAnyImageWithinTheLimitsIsRefusedBeforeReading) {
+  const std::string path = testing_paths::temp_dir("image-io") + "/huge.png";
+  write_bytes(path, "");
+  // Sparse: no disk space is taken, and the reader must not read it.
+  std::filesystem::resize_file(path, static_cast<std::uintmax_t>(input::kMaxImageFileBytes) + 1);
+  const std::string message = message_of([&] { input::read_image(path); });
+  std::filesystem::remove(path);
+  EXPECT_TRUE(contains(message, path)) << message;
+  EXPECT_TRUE(contains(message, "more than any image within the limits needs")) << message;
+}
+
 TEST(ImageIo, FileThatIsNeitherPngNorPpmIsRefused) {
   const std::string dir = testing_paths::temp_dir("image-io");
   write_bytes(dir + "/notes.png", "GIF89a this is not a supported image");
@@ -207,6 +228,30 @@ TEST(ImageIo, PngDeclaringAHugeImageIsRefused) {
   const std::string message = message_of([&] { input::decode_png(png, "huge.png"); });
   EXPECT_TRUE(contains(message, "huge.png")) << message;
   EXPECT_TRUE(contains(message, "limit")) << message;
+}
+
+TEST(ImageIo, ShortPngDeclaringALargeImageIsRefusedBeforeAllocatingItsPixels) {
+  std::string png = input::encode_png(random_image(2, 2, 4));
+  // Patch the IHDR to 16384 x 4096 (within the pixel limits, 192 MiB of RGB) and fix its CRC:
+  // the file's few bytes cannot hold that many pixels, however well compressed.
+  png[16] = 0, png[17] = 0, png[18] = 0x40, png[19] = 0;
+  png[20] = 0, png[21] = 0, png[22] = 0x10, png[23] = 0;
+  const uint32_t crc = static_cast<uint32_t>(
+      crc32(crc32(0, nullptr, 0), reinterpret_cast<const unsigned char*>(png.data() + 12), 17));
+  for (int i = 0; i < 4; ++i) png[static_cast<size_t>(29 + i)] = static_cast<char>((crc >> (24 - 8 * i)) & 0xFF);
+  const std::string message = message_of([&] { input::decode_png(png, "short.png"); });
+  EXPECT_TRUE(contains(message, "short.png")) << message;
+  EXPECT_TRUE(contains(message, "16384x4096 pixels need at least")) << message;
+  EXPECT_TRUE(contains(message, "truncated or corrupt")) << message;
+}
+
+TEST(ImageIo, AllBlackPngCompressedAsFarAsDeflateGoesStillReads) {
+  RgbImage black;
+  black.width = 1024;
+  black.height = 1024;
+  black.rgb.assign(1024 * 1024 * 3, 0);
+  const RgbImage read = input::decode_png(input::encode_png(black), "black.png");
+  EXPECT_EQ(read.rgb, black.rgb);
 }
 
 TEST(ImageIo, TruncatedPngAtAnyLengthIsAnErrorNamingTheFile) {
