@@ -85,7 +85,7 @@ target_link_libraries(neurotile_ir PUBLIC Eigen3::Eigen fmt::fmt)
 set(schema ${CMAKE_SOURCE_DIR}/runtime/schema/neurotile.fbs)
 set(schema_header ${CMAKE_BINARY_DIR}/generated/runtime/schema/neurotile_generated.h)
 add_custom_command(OUTPUT ${schema_header}
-  COMMAND ${FLATC} --cpp --scoped-enums -o ${CMAKE_BINARY_DIR}/generated/runtime/schema ${schema}
+  COMMAND ${FLATC} --cpp --scoped-enums --reflect-types -o ${CMAKE_BINARY_DIR}/generated/runtime/schema ${schema}
   DEPENDS ${schema} COMMENT "flatc runtime/schema/neurotile.fbs")
 add_custom_target(neurotile_schema DEPENDS ${schema_header})
 

@@ -485,8 +485,12 @@ InferredValue infer_slice(const Rule& r) {
   const auto axis = static_cast<size_t>(r.axis("axis", x.shape.size()));
   const int64_t start = r.int_at_least("start", 0);
   const int64_t length = r.int_at_least("length", 1);
-  if (start + length > x.shape[axis])
-    fail("slice [" + num(start) + ", " + num(start + length) + ") is outside axis " +
+  // length > size - start rather than start + length > size: the sum of two attributes could
+  // overflow.
+  if (length > x.shape[axis] - start)
+    fail("slice [" + num(start) + ", " +
+         (start > INT64_MAX - length ? std::string("beyond 2^63") : num(start + length)) +
+         ") is outside axis " +
          num(static_cast<int64_t>(axis)) + " of " + r.input_text(0) + " (size " +
          num(x.shape[axis]) + ")");
   InferredValue out = same_as(x, x.domain);
@@ -499,9 +503,19 @@ InferredValue infer_reshape(const Rule& r) {
   const std::vector<int64_t>& shape = r.ints_attr("shape");
   for (int64_t d : shape)
     if (d < 1) fail("attribute 'shape' " + shape_string(shape) + " has an axis < 1");
-  if (numel(shape) != numel(x.shape))
-    fail("attribute 'shape' " + shape_string(shape) + " has " + num(numel(shape)) +
-         " elements but " + r.input_text(0) + " has " + num(numel(x.shape)));
+  // The attribute's element count, multiplied only while it stays within the input's (which
+  // fits int64): a larger product cannot match, and computing it could overflow.
+  const int64_t elements = numel(x.shape);
+  int64_t count = 1;
+  for (int64_t d : shape) {
+    if (count > elements / d)
+      fail("attribute 'shape' " + shape_string(shape) + " has more elements than " +
+           r.input_text(0) + " (" + num(elements) + ")");
+    count *= d;
+  }
+  if (count != elements)
+    fail("attribute 'shape' " + shape_string(shape) + " has " + num(count) +
+         " elements but " + r.input_text(0) + " has " + num(elements));
   InferredValue out = same_as(x, x.domain);
   out.shape = shape;
   return out;

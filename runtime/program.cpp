@@ -185,9 +185,10 @@ Program load_program(const std::string& path, const LoadOptions& options) {
   return p;
 }
 
-Program load_program_bytes(std::string_view bytes, const std::string& origin) {
+Program load_program_bytes(std::string_view bytes, const std::string& origin,
+                           const LoadOptions& options) {
   try {
-    return decode_and_check(bytes, false);
+    return decode_and_check(bytes, options.keep_synaptic_weights_stored);
   } catch (const ir::Error& e) {
     throw ir::Error(origin + ": " + e.what());
   }

@@ -79,7 +79,10 @@ Program load_program(const std::string& path, const LoadOptions& options = {});
 // against the graph and the hardware (tiles inside the mesh, chips on the board, route links
 // between neighbouring routers, destinations reached), bindings and schedule. Never reads
 // outside `bytes`. Every failure throws ir::Error starting with `origin` and saying what is
-// wrong and where.
-Program load_program_bytes(std::string_view bytes, const std::string& origin);
+// wrong and where. With options.keep_synaptic_weights_stored the program's stored_weights point
+// into `bytes` (its `image` stays empty), so the bytes must outlive the program; the checks and
+// the errors are the same.
+Program load_program_bytes(std::string_view bytes, const std::string& origin,
+                           const LoadOptions& options = {});
 
 }  // namespace runtime

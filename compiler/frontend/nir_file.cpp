@@ -11,6 +11,7 @@
 #include <cstring>
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -26,6 +27,19 @@ constexpr uint64_t kMaxCompressionRatio = 1032;
 // Nodes read in all (a group hard-linked into several graphs is read once per link, so a small
 // file could otherwise make the reader build an exponentially large tree).
 constexpr uint64_t kMaxNodes = uint64_t{1} << 20;
+
+const char* const kNotHdf5 =
+    "not an HDF5 file (no HDF5 signature); a NIR file is the HDF5 file nir.write writes";
+
+// HDF5's superblock signature, which H5Fis_hdf5 looks for at byte 0 and at every power of two
+// from 512 on (the file may start with a user block).
+bool has_hdf5_signature(std::string_view bytes) {
+  static constexpr char kSignature[] = "\x89HDF\r\n\x1a\n";
+  constexpr size_t kLength = sizeof kSignature - 1;
+  for (size_t at = 0; at < bytes.size() && bytes.size() - at >= kLength; at = at ? 2 * at : 512)
+    if (bytes.compare(at, kLength, kSignature, kLength) == 0) return true;
+  return false;
+}
 
 const char* const kReexportHint = "; the file is damaged or not a NIR file - export it again "
                                   "(nir.write)";
@@ -419,8 +433,7 @@ File read_nir(const std::string& path) {
   const SilenceHdf5 silence;
   const htri_t is_hdf5 = H5Fis_hdf5(path.c_str());
   H5Eclear2(H5E_DEFAULT);
-  if (is_hdf5 <= 0)
-    reader.fail("not an HDF5 file (no HDF5 signature); a NIR file is the HDF5 file nir.write writes");
+  if (is_hdf5 <= 0) reader.fail(kNotHdf5);
   // Reading needs no file lock, and HDF5's lock fails on file systems without locks.
   const Handle access(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
 #if H5_VERSION_GE(1, 10, 7)
@@ -428,6 +441,24 @@ File read_nir(const std::string& path) {
 #endif
   const Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, access.valid() ? access.get() : H5P_DEFAULT),
                     H5Fclose);
+  if (!file.valid()) reader.fail_hdf5("", "", "open it (truncated or damaged)");
+  return reader.read(file.get());
+}
+
+File read_nir_image(std::string_view bytes, const std::string& name) {
+  const Reader reader(name, bytes.size());
+  if (!has_hdf5_signature(bytes)) reader.fail(kNotHdf5);
+  const SilenceHdf5 silence;
+  // The core driver holds the file in memory; without a backing store it never touches the
+  // disk. H5Pset_file_image copies the bytes.
+  const Handle access(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  if (!access.valid() || H5Pset_fapl_core(access.get(), 1 << 16, false) < 0 ||
+      H5Pset_file_image(access.get(), const_cast<char*>(bytes.data()), bytes.size()) < 0)
+    reader.fail_hdf5("", "", "take the file's bytes as a file image");
+  // HDF5 tells open files apart by name, so each image gets one of its own.
+  static uint64_t images_opened = 0;
+  const std::string image_name = "neurotile-nir-image-" + std::to_string(++images_opened);
+  const Handle file(H5Fopen(image_name.c_str(), H5F_ACC_RDONLY, access.get()), H5Fclose);
   if (!file.valid()) reader.fail_hdf5("", "", "open it (truncated or damaged)");
   return reader.read(file.get());
 }

@@ -11,6 +11,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -48,5 +49,11 @@ inline constexpr long long kMaxDatasetElements = 1LL << 27;
 // or `edges`, a dataset of an HDF5 type other than integer, float or string, a dataset larger
 // than kMaxDatasetElements or than its file could hold, and nesting beyond kMaxNesting.
 File read_nir(const std::string& path);
+
+// read_nir on the bytes of a NIR file in memory (an HDF5 file image, opened with HDF5's core
+// driver: nothing is read from or written to disk); `name` stands for the file in File::path and
+// in the errors. The same checks and errors as read_nir, the declared sizes checked against
+// bytes.size().
+File read_nir_image(std::string_view bytes, const std::string& name);
 
 }  // namespace frontend::nir

@@ -289,6 +289,20 @@ TEST_F(ShapeInference, ReshapeKeepsElementCount) {
                   "has 6240 elements");
 }
 
+TEST_F(ShapeInference, ReshapeRefusesAShapeWhoseElementCountWouldOverflow) {
+  ValueId x = in("x", {32, 14, 14}, Domain::spike);
+  const int64_t huge = (int64_t{1} << 62) + 1;
+  EXPECT_CONTAINS(error(node(Op::reshape, "r", {x}, attrs({{"shape", std::vector<int64_t>{2, huge}}}))),
+                  "has more elements than");
+}
+
+TEST_F(ShapeInference, SliceRefusesARangeWhoseEndWouldOverflow) {
+  ValueId x = in("x", {404, 32});
+  EXPECT_CONTAINS(error(node(Op::slice, "s", {x},
+                             attrs({{"axis", I(0)}, {"start", I(INT64_MAX - 1)}, {"length", I(12)}}))),
+                  "beyond 2^63) is outside axis 0");
+}
+
 TEST_F(ShapeInference, TransposePermutesAxesAndRefusesNonPermutations) {
   ValueId x = in("x", {32, 196});
   EXPECT_EQ(infer(node(Op::transpose, "t", {x}, attrs({{"perm", std::vector<int64_t>{1, 0}}}))).shape,
