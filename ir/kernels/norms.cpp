@@ -117,8 +117,7 @@ void run_batchnorm(NodeRun& run) {
   const Tensor& mean = channel_param(run, "running_mean", channels);
   const Tensor& var = channel_param(run, "running_var", channels);
   const double eps = positive_eps(run);
-  // clang 14 cannot capture structured bindings, so they are captured by name.
-  with_scalar(run.precision, [&, outer = outer, channels = channels, inner = inner]<class S>() {
+  with_scalar(run.precision, [&]<class S>() {
     const Array<S> ws(w.data), bs(b.data), ms(mean.data), vs(var.data);
     for_each_step<S>(run, xs, [&](int64_t t, S* y) {
       const Array<S> x(run.input(0).at(t));
@@ -139,7 +138,7 @@ void run_normalize(NodeRun& run) {
       throw Error(std::string("attribute '") + (list == &mean ? "mean" : "std") + "' has " +
                   std::to_string(list->size()) + " entries; give one per channel (" +
                   std::to_string(channels) + ")");
-  with_scalar(run.precision, [&, outer = outer, channels = channels, inner = inner]<class S>() {
+  with_scalar(run.precision, [&]<class S>() {
     const Array<S> ms(mean), ss(std_dev);
     for_each_step<S>(run, xs, [&](int64_t t, S* y) {
       const Array<S> x(run.input(0).at(t));

@@ -100,8 +100,7 @@ void run_slice(NodeRun& run) {
   Shape out_shape = xs;
   out_shape[axis] = length;
   const auto [outer, inner] = outer_inner(xs, axis);
-  // clang 14 cannot capture structured bindings, so they are captured by name.
-  copy_steps(run, out_shape, [&, outer = outer, inner = inner](int64_t t, std::vector<double>& y) {
+  copy_steps(run, out_shape, [&](int64_t t, std::vector<double>& y) {
     const std::vector<double>& x = run.input(0).at(t);
     for (int64_t o = 0; o < outer; ++o) {
       const auto src = x.begin() + (o * xs[axis] + start) * inner;
