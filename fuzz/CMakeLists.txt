@@ -21,6 +21,17 @@ add_executable(fuzz_make_seeds ${CMAKE_CURRENT_SOURCE_DIR}/make_seeds.cpp ${seed
 target_link_libraries(fuzz_make_seeds PRIVATE neurotile_compiler neurotile_input neurotile_runtime
                       neurotile_ir)
 set(fuzz_seeds_dir ${CMAKE_BINARY_DIR}/fuzz-seeds)
+# The nir seeds are written with HDF5 (seeds/nir_writer.cpp). The ntb seeds are compiled by the
+# compile driver, which the fuzz build's neurotile_compiler (compiler/frontend only) lacks: there
+# fuzz_make_seeds links the rest of the compiler, built for it alone.
+target_link_libraries(fuzz_make_seeds PRIVATE hdf5::hdf5)
+if(NEUROTILE_FUZZ)
+  neurotile_library(neurotile_fuzz_seed_compiler
+                    compiler/codegen compiler/driver compiler/mapping compiler/passes)
+  target_link_libraries(neurotile_fuzz_seed_compiler PUBLIC neurotile_compiler ${METIS_LIBRARY})
+  target_include_directories(neurotile_fuzz_seed_compiler PRIVATE ${METIS_INCLUDE_DIR})
+  target_link_libraries(fuzz_make_seeds PRIVATE neurotile_fuzz_seed_compiler)
+endif()
 
 if(NOT NEUROTILE_FUZZ)
   add_test(NAME fuzz_seeds COMMAND fuzz_make_seeds ${fuzz_seeds_dir})
@@ -61,3 +72,5 @@ neurotile_fuzz_target(observation neurotile_input)
 neurotile_fuzz_target(image neurotile_input)
 neurotile_fuzz_target(npy neurotile_input)
 neurotile_fuzz_target(vocabulary neurotile_input)
+neurotile_fuzz_target(ntb neurotile_runtime)
+neurotile_fuzz_target(nir neurotile_compiler)

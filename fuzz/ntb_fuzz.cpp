@@ -28,7 +28,10 @@
 #include "ir/error.h"
 #include "runtime/program.h"
 
-extern "C" size_t LLVMFuzzerMutate(uint8_t* data, size_t size, size_t max_size);
+// libFuzzer's byte mutation, for the mutator. Weak: the replay build (fuzz/replay_main.cpp) has no
+// libFuzzer and never calls the mutator.
+extern "C" __attribute__((weak)) size_t LLVMFuzzerMutate(uint8_t* data, size_t size,
+                                                         size_t max_size);
 
 namespace {
 

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -297,6 +298,61 @@ TEST(NirFileReaderTest, RefusesAMissingFileAndAFileThatIsNotHdf5) {
   const std::string empty = testing_paths::temp_dir("nir-empty") + "/net.nir";
   std::ofstream(empty).flush();
   EXPECT_CONTAINS(message_of([&] { read_nir(empty); }), "not an HDF5 file");
+}
+
+
+// read_nir_image: the same reading from the bytes in memory. Values compare bit for bit.
+bool same_node(const Node& a, const Node& b) {
+  if (a.name != b.name || a.type != b.type || a.edges != b.edges || a.params.size() != b.params.size() ||
+      a.nodes.size() != b.nodes.size())
+    return false;
+  for (const auto& [key, p] : a.params) {
+    const auto it = b.params.find(key);
+    if (it == b.params.end() || it->second.text != p.text || it->second.tensor.shape != p.tensor.shape ||
+        it->second.tensor.dtype != p.tensor.dtype ||
+        it->second.tensor.data.size() != p.tensor.data.size() ||
+        std::memcmp(it->second.tensor.data.data(), p.tensor.data.data(),
+                    p.tensor.data.size() * sizeof(double)) != 0)  // bit for bit: NaN included
+      return false;
+  }
+  for (size_t i = 0; i < a.nodes.size(); ++i)
+    if (!same_node(a.nodes[i], b.nodes[i])) return false;
+  return true;
+}
+
+TEST(NirFileTest, ReadsEveryCorpusFileFromMemoryAsFromItsPath) {
+  REQUIRE_NIR_CORPUS(dir);
+  int read = 0, refused = 0;
+  const nlohmann::json files = manifest(dir)["files"];
+  for (const auto& entry : files) {
+    const std::string path = dir + "/" + entry["file"].get<std::string>();
+    const std::string bytes = testing_helpers::read_file(path);
+    const std::string from_path = message_of([&] { read_nir(path); });
+    const std::string from_memory =
+        message_of([&] { frontend::nir::read_nir_image(bytes, path); });
+    EXPECT_EQ(from_memory, from_path) << path;
+    if (from_path != "(no ir::Error thrown)") {
+      ++refused;
+      continue;
+    }
+    const File a = read_nir(path), b = frontend::nir::read_nir_image(bytes, path);
+    EXPECT_EQ(b.path, path);
+    EXPECT_EQ(b.version, a.version) << path;
+    EXPECT_TRUE(same_node(a.graph, b.graph)) << path;
+    ++read;
+  }
+  EXPECT_GT(read, 20);
+  EXPECT_GE(refused, 12);
+}
+
+TEST(NirFileReaderTest, RefusesBytesInMemoryThatAreNotHdf5OrAreTruncated) {
+  EXPECT_CONTAINS(message_of([] { frontend::nir::read_nir_image("", "empty.nir"); }),
+                  "cannot read NIR file 'empty.nir': not an HDF5 file");
+  EXPECT_CONTAINS(message_of([] { frontend::nir::read_nir_image("input,lif\n", "net.nir"); }),
+                  "not an HDF5 file");
+  const std::string signature_only("\x89HDF\r\n\x1a\n", 8);
+  EXPECT_CONTAINS(message_of([&] { frontend::nir::read_nir_image(signature_only, "cut.nir"); }),
+                  "cannot read NIR file 'cut.nir': HDF5 cannot open it (truncated or damaged)");
 }
 
 }  // namespace
