@@ -294,6 +294,11 @@ InferredValue infer_conv2d(const Rule& r) {
     for (double p : pad)
       if (!std::isfinite(p)) fail("attribute 'pad_value' has a non-finite entry");
   }
+  // The padded sizes are computed only when they fit int64 (a value's dimensions are at most
+  // 2^53, a padding attribute anything).
+  if (padding > (INT64_MAX - std::max(x.shape[1], x.shape[2])) / 2)
+    fail("attribute 'padding' = " + num(padding) + " pads " + r.input_text(0) +
+         " beyond 2^63 elements a side");
   const int64_t h = x.shape[1] + 2 * padding, wd = x.shape[2] + 2 * padding;
   if (h < kh || wd < kw)
     fail("the " + num(kh) + "x" + num(kw) + " kernel is larger than " + r.input_text(0) +

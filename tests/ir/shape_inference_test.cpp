@@ -296,6 +296,14 @@ TEST_F(ShapeInference, ReshapeRefusesAShapeWhoseElementCountWouldOverflow) {
                   "has more elements than");
 }
 
+TEST_F(ShapeInference, Conv2dRefusesAPaddingWhosePaddedSizeWouldOverflow) {
+  ValueId x = in("image", {3, 8, 8});
+  const int64_t huge = (int64_t{1} << 62) + 1;
+  EXPECT_CONTAINS(error(node(Op::conv2d, "c", {x}, attrs({{"stride", I(1)}, {"padding", I(huge)}}),
+                             {{"weight", param("w", {4, 3, 3, 3})}, {"bias", param("b", {4})}})),
+                  "beyond 2^63 elements a side");
+}
+
 TEST_F(ShapeInference, SliceRefusesARangeWhoseEndWouldOverflow) {
   ValueId x = in("x", {404, 32});
   EXPECT_CONTAINS(error(node(Op::slice, "s", {x},
