@@ -44,6 +44,8 @@ target_sources(sim_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/tiny_model.cpp)
 # A graph with an input spike train and its binary, shared by the simulator and the CLI tests.
 target_sources(sim_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/spike_train_net.cpp)
 target_sources(tools_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/spike_train_net.cpp)
+# The .pt files of write_pt_files.py, for the CLI tests of PyTorch checkpoints.
+target_sources(tools_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/compiler/frontend/pt/pt_files.cpp)
 
 # An op registry record that leaves a field out does not compile; the same record complete does.
 set(op_record ${CMAKE_CURRENT_SOURCE_DIR}/ir/compile_checks/op_record.cc)

@@ -250,7 +250,7 @@ class TreeReader {
         throw ir::Error(fmt::format(
             "{}: --state-dict-key '{}': {} has no entry '{}' (it is {}; its entries: {}); {}",
             archive_.where(), path, walked.empty() ? "the top level" : "'" + walked + "'", part,
-            describe(*at, depth), quoted(available, 12), kPickHint));
+            describe(*at, depth), quoted(available, 12), tensor_dicts_hint(root)));
       skip_siblings(*at, next, walked, depth);
       walked = join(walked, part);
       at = next;
@@ -258,8 +258,17 @@ class TreeReader {
     }
     if (at->kind != Kind::dict)
       throw ir::Error(fmt::format("{}: --state-dict-key '{}' names {}, not a dict of tensors; {}",
-                                  archive_.where(), path, describe(*at, depth), kPickHint));
+                                  archive_.where(), path, describe(*at, depth),
+                                  tensor_dicts_hint(root)));
     return *at;
+  }
+
+  // What a wrong --state-dict-key could have named instead, with kPickHint.
+  std::string tensor_dicts_hint(const Value& root) {
+    std::vector<std::string> holders;
+    find_tensor_dicts(root, "", 1, holders);
+    if (holders.empty()) return "the file holds no tensors at all - it is not a checkpoint of weights";
+    return "the dicts that hold tensors: " + quoted(holders, 12) + "; " + kPickHint;
   }
 
   const Value& detected(const Value& root) {

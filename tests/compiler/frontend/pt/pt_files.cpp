@@ -70,4 +70,8 @@ int convert_to_pt(const std::string& safetensors, const std::string& pt) {
   return run("--convert '" + safetensors + "' '" + pt + "'", pt + ".log");
 }
 
+int convert_to_pt_layouts(const std::string& safetensors, const std::string& dir) {
+  return run("--convert-layouts '" + safetensors + "' '" + dir + "'", dir + "/convert.log");
+}
+
 }  // namespace pt_testing

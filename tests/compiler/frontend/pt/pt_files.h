@@ -14,8 +14,15 @@ std::optional<std::string> pt_files_dir();
 const std::string& why_missing();
 
 // Runs the helper's --convert: the tensors of `safetensors` as a Lightning-style .pt at `pt`.
-// Returns the helper's exit code.
+// Returns the helper's exit code; its output is in `pt`.log.
 int convert_to_pt(const std::string& safetensors, const std::string& pt);
+
+// Runs the helper's --convert-layouts: the tensors of `safetensors` in `dir` as every layout of
+// write_pt_files.py's LAYOUTS (lightning.ckpt, model_prefix.ckpt with Lightning's `model.`,
+// ddp.pt with `module.`, nested.pt under run.weights, training.pt as a training script saves it
+// with an argparse.Namespace, extra_key.pt with an unused 'ema.decay'). Returns the helper's exit
+// code; its output is in `dir`/convert.log.
+int convert_to_pt_layouts(const std::string& safetensors, const std::string& dir);
 
 }  // namespace pt_testing
 

@@ -5,8 +5,11 @@
       hand); the hostile payloads would create OUT_DIR/ran_* if anything ran them.
   /usr/bin/python3 write_pt_files.py --seeds OUT_DIR
       only the well-formed files, small: the fuzz seeds of fuzz/pt_fuzz.cpp.
-  /usr/bin/python3 write_pt_files.py --convert IN.safetensors OUT.pt
-      the tensors of IN as a Lightning-style torch.save checkpoint ({"state_dict": ..., "epoch"}).
+  /usr/bin/python3 write_pt_files.py --convert IN.safetensors OUT.pt [--layout LAYOUT]
+      the tensors of IN as a torch.save checkpoint laid out as LAYOUT (see LAYOUTS; default
+      lightning: {"state_dict": ..., "epoch", "optimizer_states"}).
+  /usr/bin/python3 write_pt_files.py --convert-layouts IN.safetensors OUT_DIR
+      the tensors of IN in every layout of LAYOUTS, each under its file name in OUT_DIR.
 
 Exits 77 when torch cannot be imported (the tests then skip, naming python3-torch).
 """
@@ -219,27 +222,75 @@ def write_well_formed(out):
             z.writestr(name, data)
 
 
-def convert(source, target):
+def prefixed(prefix, state_dict):
+    return collections.OrderedDict((prefix + k, v) for k, v in state_dict.items())
+
+
+def training_checkpoint(state_dict):
+    """As the SDT-V3 training script saves: the weights beside the optimizer, the epoch and the
+    script's argparse.Namespace."""
+    first = next(iter(state_dict.values()))
+    return {"model": state_dict,
+            "optimizer": {"state": {0: {"exp_avg": torch.zeros_like(first)}},
+                          "param_groups": [{"lr": 1e-3, "params": [0]}]},
+            "epoch": 7, "args": argparse.Namespace(model="sdt_v3", lr=1e-3, epochs=200)}
+
+
+# How --convert lays the tensors out (what each kind of training code saves), and the file name
+# --convert-layouts gives each.
+LAYOUTS = {
+    "lightning": ("lightning.ckpt",
+                  lambda sd: {"state_dict": sd, "epoch": 1, "optimizer_states": []}),
+    # Lightning with the network as the LightningModule's attribute `model`.
+    "lightning-model-prefix": ("model_prefix.ckpt",
+                               lambda sd: {"state_dict": prefixed("model.", sd), "epoch": 1,
+                                           "global_step": 10, "optimizer_states": []}),
+    # torch.save(ddp_model.state_dict()): every key under DistributedDataParallel's `module.`.
+    "ddp": ("ddp.pt", lambda sd: prefixed("module.", sd)),
+    # The weights two dicts down, under a name detection does not look for.
+    "nested": ("nested.pt",
+               lambda sd: {"run": {"weights": sd, "step": 3}, "teacher": {"w": torch.ones(2)}}),
+    "training": ("training.pt", training_checkpoint),
+    # The plain state dict with one tensor the model does not use.
+    "extra-key": ("extra_key.pt", lambda sd: {**sd, "ema.decay": torch.tensor([0.999])}),
+}
+
+
+def state_dict_of(source):
     from safetensors_io import read_safetensors
     arrays, _ = read_safetensors(source)
-    state_dict = collections.OrderedDict((k, torch.from_numpy(v.copy())) for k, v in arrays.items())
-    torch.save({"state_dict": state_dict, "epoch": 1, "optimizer_states": []}, target)
+    return collections.OrderedDict((k, torch.from_numpy(v.copy())) for k, v in arrays.items())
+
+
+def convert(source, target, layout):
+    torch.save(LAYOUTS[layout][1](state_dict_of(source)), target)
+
+
+def convert_layouts(source, out):
+    os.makedirs(out, exist_ok=True)
+    state_dict = state_dict_of(source)
+    for name, lay_out in LAYOUTS.values():
+        torch.save(lay_out(state_dict), os.path.join(out, name))
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("out", nargs="?")
     ap.add_argument("--convert", nargs=2, metavar=("IN", "OUT"))
+    ap.add_argument("--layout", choices=sorted(LAYOUTS), default="lightning")
+    ap.add_argument("--convert-layouts", nargs=2, metavar=("IN", "OUT_DIR"))
     ap.add_argument("--seeds", metavar="OUT_DIR")
     args = ap.parse_args()
     if args.seeds:
         write_well_formed(args.seeds)
     elif args.convert:
-        convert(*args.convert)
+        convert(*args.convert, args.layout)
+    elif args.convert_layouts:
+        convert_layouts(*args.convert_layouts)
     elif args.out:
         write_all(args.out)
     else:
-        ap.error("give OUT_DIR, --seeds OUT_DIR or --convert IN OUT")
+        ap.error("give OUT_DIR, --seeds OUT_DIR, --convert IN OUT or --convert-layouts IN OUT_DIR")
 
 
 if __name__ == "__main__":
