@@ -30,7 +30,7 @@ struct Checkpoint {
   std::string state_dict_key;
   std::vector<SkippedEntry> skipped;             // in file order
   // Key as the model sees it -> key as the file has it, for every key a prefix strip or a
-  // --rename rule changed.
+  // --rename rule changed (load_model; docs/checkpoint-keys.md, "Finding the weights").
   std::map<std::string, std::string> original_keys;
 };
 
@@ -41,7 +41,7 @@ Checkpoint in_memory_checkpoint(std::string name, std::map<std::string, ir::Tens
 // How a checkpoint's weights are found in the file.
 struct CheckpointOptions {
   // The dotted path of the dict that holds the weights (--state-dict-key), e.g. "state_dict" or
-  // "model.ema"; unset: detected (docs/checkpoint-keys.md, "Finding the weights").
+  // "model.ema"; unset: detected (docs/pt-reader.md, "Finding the weights").
   std::optional<std::string> state_dict_key;
   // .pt: globals ("module.name", --allow-global) whose instances are read as inert records that
   // are never called and are listed as skipped, instead of refusing the file
