@@ -7,7 +7,9 @@
 
 #include <hdf5.h>
 
+#include <cerrno>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <string>
@@ -15,7 +17,19 @@
 #include <utility>
 #include <vector>
 
+#include "compiler/frontend/nir_sandbox.h"
 #include "ir/error.h"
+
+#if defined(__SANITIZE_ADDRESS__)
+#define NEUROTILE_NIR_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define NEUROTILE_NIR_ASAN 1
+#endif
+#endif
+#ifndef NEUROTILE_NIR_ASAN
+#define NEUROTILE_NIR_ASAN 0
+#endif
 
 namespace frontend::nir {
 namespace {
@@ -420,7 +434,7 @@ class Reader {
 
 }  // namespace
 
-File read_nir(const std::string& path) {
+File read_nir_in_process(const std::string& path) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::is_regular_file(path, ec))
@@ -443,6 +457,28 @@ File read_nir(const std::string& path) {
                     H5Fclose);
   if (!file.valid()) reader.fail_hdf5("", "", "open it (truncated or damaged)");
   return reader.read(file.get());
+}
+
+File read_nir(const std::string& path) {
+  int seconds = kChildSeconds;
+  if (const char* text = std::getenv("NEUROTILE_NIR_READ_SECONDS")) {
+    char* end = nullptr;
+    errno = 0;
+    const long value = std::strtol(text, &end, 10);
+    if (errno != 0 || end == text || *end != '\0' || value < 1 || value > 86400)
+      throw ir::Error("NEUROTILE_NIR_READ_SECONDS='" + std::string(text) +
+                      "' is not a whole number of seconds from 1 to 86400 (the NIR reader's time "
+                      "limit); set one or unset it for " + std::to_string(kChildSeconds) + " s");
+    seconds = static_cast<int>(value);
+  }
+  std::error_code ec;
+  const uint64_t file_bytes = std::filesystem::file_size(path, ec);
+#if NEUROTILE_NIR_ASAN
+  const uint64_t memory = 0;  // AddressSanitizer reserves terabytes of address space
+#else
+  const uint64_t memory = child_memory_limit(ec ? 0 : file_bytes);
+#endif
+  return read_in_child(path, [&path] { return read_nir_in_process(path); }, seconds, memory);
 }
 
 File read_nir_image(std::string_view bytes, const std::string& name) {

@@ -4,8 +4,11 @@
 // checks the layout only; what the nodes mean (types, shapes, values, edges) is the lowering's
 // to check.
 //
-// Not thread-safe: the HDF5 library it reads with is built without thread safety, so read_nir
-// must not run on two threads at once (nor beside any other use of HDF5 in the process).
+// read_nir reads the file in a child process (nir_sandbox.h): HDF5 is not safe on malformed files,
+// and whatever it does to the child (a crash, an endless loop, a huge allocation) becomes an
+// ir::Error. The in-process readers are not thread-safe: the HDF5 library they read with is built
+// without thread safety, so they must not run on two threads at once (nor beside any other use of
+// HDF5 in the process).
 #pragma once
 
 #include <map>
@@ -48,9 +51,16 @@ inline constexpr long long kMaxDatasetElements = 1LL << 27;
 // (or is truncated), no `version` or `node`, a node without `type`, a NIRGraph without `nodes`
 // or `edges`, a dataset of an HDF5 type other than integer, float or string, a dataset larger
 // than kMaxDatasetElements or than its file could hold, and nesting beyond kMaxNesting.
+// The file is read in a child process limited to kChildSeconds (NEUROTILE_NIR_READ_SECONDS) and
+// child_memory_limit(its size) (nir_sandbox.h); a crash, timeout or exhausted memory there is an
+// ir::Error naming the file and what happened. The result and the errors are those of
+// read_nir_in_process.
 File read_nir(const std::string& path);
 
-// read_nir on the bytes of a NIR file in memory (an HDF5 file image, opened with HDF5's core
+// read_nir in this process, with nothing between HDF5 and the caller: for trusted files only.
+File read_nir_in_process(const std::string& path);
+
+// read_nir_in_process on the bytes of a NIR file in memory (an HDF5 file image, opened with HDF5's core
 // driver: nothing is read from or written to disk); `name` stands for the file in File::path and
 // in the errors. The same checks and errors as read_nir, the declared sizes checked against
 // bytes.size().
