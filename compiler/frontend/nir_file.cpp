@@ -471,11 +471,11 @@ File read_nir(const std::string& path) {
                       "limit); set one or unset it for " + std::to_string(kChildSeconds) + " s");
     seconds = static_cast<int>(value);
   }
-  std::error_code ec;
-  const uint64_t file_bytes = std::filesystem::file_size(path, ec);
 #if NEUROTILE_NIR_ASAN
   const uint64_t memory = 0;  // AddressSanitizer reserves terabytes of address space
 #else
+  std::error_code ec;
+  const uint64_t file_bytes = std::filesystem::file_size(path, ec);
   const uint64_t memory = child_memory_limit(ec ? 0 : file_bytes);
 #endif
   return read_in_child(path, [&path] { return read_nir_in_process(path); }, seconds, memory);
