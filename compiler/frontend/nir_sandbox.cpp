@@ -145,6 +145,13 @@ bool write_all(int fd, std::string_view bytes) {
 
 [[noreturn]] void run_child(int fd, const std::function<File()>& read, int seconds, uint64_t memory_bytes) {
   signal(SIGPIPE, SIG_IGN);  // a parent gone away: write fails and the child ends
+  signal(SIGALRM, SIG_DFL);  // the time limits end the child, whatever the parent installed
+  signal(SIGXCPU, SIG_DFL);
+  sigset_t limits;
+  sigemptyset(&limits);
+  sigaddset(&limits, SIGALRM);
+  sigaddset(&limits, SIGXCPU);
+  sigprocmask(SIG_UNBLOCK, &limits, nullptr);
   const int null = open("/dev/null", O_RDWR);
   if (null >= 0) {  // nothing HDF5 (or a sanitizer) prints reaches the user
     dup2(null, STDOUT_FILENO);
@@ -270,6 +277,7 @@ File read_in_child(const std::string& path, const std::function<File()>& read, i
   std::string answer;
   std::vector<char> buffer(1 << 16);
   bool timed_out = false, too_long = false, broken = false;
+  int read_error = 0;
   for (;;) {
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
         deadline - std::chrono::steady_clock::now()).count();
@@ -280,6 +288,7 @@ File read_in_child(const std::string& path, const std::function<File()>& read, i
     pollfd ready{pipe_in.get(), POLLIN, 0};
     const int r = poll(&ready, 1, static_cast<int>(std::min<long long>(left, 1000)));
     if (r < 0 && errno != EINTR) {
+      read_error = errno;
       broken = true;
       break;
     }
@@ -287,6 +296,7 @@ File read_in_child(const std::string& path, const std::function<File()>& read, i
     const ssize_t n = ::read(pipe_in.get(), buffer.data(), buffer.size());
     if (n < 0) {
       if (errno == EINTR || errno == EAGAIN) continue;
+      read_error = errno;
       broken = true;
       break;
     }
@@ -299,14 +309,15 @@ File read_in_child(const std::string& path, const std::function<File()>& read, i
   }
   if (timed_out || too_long || broken) kill(pid, SIGKILL);
   const int status = reap(pid);
+  const int wait_error = errno;
 
   const std::string time_limit =
       "did not finish within " + std::to_string(seconds) +
       " s, the reader's time limit (NEUROTILE_NIR_READ_SECONDS sets another)" + kReexportHint;
   if (timed_out) throw ir::Error(where + "the HDF5 library " + time_limit);
   if (too_long) throw ir::Error(where + "its reader process answered more than " + gib(max_answer) + kReexportHint);
-  if (broken) throw ir::Error(where + "cannot read its reader process's answer: " + std::strerror(errno));
-  if (status < 0) throw ir::Error(where + "cannot wait for its reader process: " + std::strerror(errno));
+  if (broken) throw ir::Error(where + "cannot read its reader process's answer: " + std::strerror(read_error));
+  if (status < 0) throw ir::Error(where + "cannot wait for its reader process: " + std::strerror(wait_error));
   if (WIFSIGNALED(status)) {
     const int sig = WTERMSIG(status);
     if (sig == SIGXCPU || sig == SIGALRM) throw ir::Error(where + "the HDF5 library " + time_limit);
