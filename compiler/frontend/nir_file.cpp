@@ -461,7 +461,7 @@ File read_nir_in_process(const std::string& path) {
 
 File read_nir(const std::string& path) {
   int seconds = kChildSeconds;
-  if (const char* text = std::getenv("NEUROTILE_NIR_READ_SECONDS")) {
+  if (const char* text = std::getenv("NEUROTILE_NIR_READ_SECONDS"); text && *text) {
     char* end = nullptr;
     errno = 0;
     const long value = std::strtol(text, &end, 10);

@@ -16,8 +16,8 @@
 
 namespace frontend::nir {
 
-// The child's CPU and wall-clock time limit (seconds); NEUROTILE_NIR_READ_SECONDS (1 .. 86400)
-// overrides it.
+// The child's CPU and wall-clock time limit (seconds); NEUROTILE_NIR_READ_SECONDS (1 .. 86400;
+// unset or empty: this) overrides it.
 inline constexpr int kChildSeconds = 120;
 
 // The child's address-space limit for a file of `file_bytes` bytes: 2 GiB for the process itself
