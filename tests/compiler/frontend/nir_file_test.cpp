@@ -311,8 +311,9 @@ bool same_node(const Node& a, const Node& b) {
     if (it == b.params.end() || it->second.text != p.text || it->second.tensor.shape != p.tensor.shape ||
         it->second.tensor.dtype != p.tensor.dtype ||
         it->second.tensor.data.size() != p.tensor.data.size() ||
-        std::memcmp(it->second.tensor.data.data(), p.tensor.data.data(),
-                    p.tensor.data.size() * sizeof(double)) != 0)  // bit for bit: NaN included
+        (!p.tensor.data.empty() &&  // memcmp's pointers must not be null, even for 0 bytes
+         std::memcmp(it->second.tensor.data.data(), p.tensor.data.data(),
+                     p.tensor.data.size() * sizeof(double)) != 0))  // bit for bit: NaN included
       return false;
   }
   for (size_t i = 0; i < a.nodes.size(); ++i)
