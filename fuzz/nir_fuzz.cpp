@@ -74,6 +74,11 @@ bool hdf5_survives(std::string_view bytes) {
 
 }  // namespace
 
+// HDF5 keeps the objects it could not close after a damaged file until the library closes at
+// exit, where it reports "infinite loop closing library" and LeakSanitizer sees them: those
+// allocations are the library's. Allocations of neurotile's own code stay findings.
+extern "C" const char* __lsan_default_suppressions() { return "leak:libhdf5\n"; }
+
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string_view bytes(reinterpret_cast<const char*>(data), size);
   if (!hdf5_survives(bytes)) return 0;
