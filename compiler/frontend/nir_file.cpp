@@ -251,6 +251,19 @@ class Reader {
     if (e.type_class != H5T_INTEGER && e.type_class != H5T_FLOAT && e.type_class != H5T_STRING)
       fail(node, name, std::string("has HDF5 type class ") + class_name(e.type_class) +
                            "; NIR parameters are integer, float or string datasets" + kReexportHint);
+    // numpy's integers are 1, 2, 4 or 8 bytes and its floats 2, 4 or 8. A damaged datatype message
+    // can declare another size, which HDF5 reads without checking it against the chunk layout's
+    // own element size: an integer of 1032 bytes in chunks of 8-byte elements makes H5Dread copy
+    // 1032 bytes out of an 8-byte chunk buffer (fuzz/regressions/nir_hdf5/chunk_over_read.nir).
+    if (e.type_class != H5T_STRING) {
+      const size_t size = H5Tget_size(type.get());
+      const bool numpy_size = size == 1 || size == 2 || size == 4 || size == 8;
+      if (!numpy_size || (e.type_class == H5T_FLOAT && size == 1))
+        fail(node, name, std::string("has ") + (e.type_class == H5T_FLOAT ? "a float" : "an integer") +
+                             " type of " + std::to_string(size) + " bytes; NIR " +
+                             (e.type_class == H5T_FLOAT ? "floats are 2, 4 or 8" : "integers are 1, 2, 4 or 8") +
+                             " bytes (numpy's)" + kReexportHint);
+    }
     const Handle space(H5Dget_space(dataset), H5Sclose);
     if (!space.valid()) fail_hdf5(node, name, "read its shape");
     const H5S_class_t space_class = H5Sget_simple_extent_type(space.get());

@@ -88,14 +88,30 @@ ir::Tensor Lowering::per_element(const std::string& key, const ir::Shape& shape)
   return out;
 }
 
+int64_t Lowering::whole(double x, const std::string& key) const {
+  if (x != std::floor(x) || std::fabs(x) > static_cast<double>(kMaxIntegerParameter))
+    fail("parameter '" + key + "' holds " + num(x) + "; it must be a whole number within +-" +
+         std::to_string(kMaxIntegerParameter));
+  return static_cast<int64_t>(x);
+}
+
+void Lowering::require_elements(const ir::Shape& shape, const std::string& what) const {
+  const auto limit = static_cast<int64_t>(kMaxDatasetElements);
+  int64_t count = 1;
+  for (const int64_t d : shape) {
+    if (d < 0 || (d > 0 && count > limit / d))
+      fail(what + " would be a tensor of shape " + ir::shape_string(shape) + ", more than the " +
+           "reader's limit of " + std::to_string(limit) + " elements per tensor");
+    count *= d;
+  }
+}
+
 int64_t Lowering::integer(const std::string& key, int64_t fallback) const {
   const ir::Tensor* t = numeric(key, false);
   if (!t) return fallback;
   if (t->numel() != 1)
     fail("parameter '" + key + "' must be one integer, got shape " + ir::shape_string(t->shape));
-  const double x = t->data[0];
-  if (x != std::floor(x)) fail("parameter '" + key + "' = " + num(x) + " is not an integer");
-  return static_cast<int64_t>(x);
+  return whole(t->data[0], key);
 }
 
 std::vector<int64_t> Lowering::pair(const std::string& key, int64_t fallback) const {
@@ -105,10 +121,7 @@ std::vector<int64_t> Lowering::pair(const std::string& key, int64_t fallback) co
     fail("parameter '" + key + "' must be an int or a pair of ints, got shape " +
          ir::shape_string(t->shape));
   std::vector<int64_t> out;
-  for (double x : t->data) {
-    if (x != std::floor(x)) fail("parameter '" + key + "' has the non-integer " + num(x));
-    out.push_back(static_cast<int64_t>(x));
-  }
+  for (double x : t->data) out.push_back(whole(x, key));
   if (out.size() == 1) out.push_back(out[0]);
   return out;
 }
@@ -203,7 +216,7 @@ void Lowering::lower(size_t index) {
     for (double d : s->data) {
       if (d < 1 || d != std::floor(d)) fail("parameter 'shape' has the axis " + num(d) +
                                             "; every axis must be a positive integer");
-      shape_v.push_back(static_cast<int64_t>(d));
+      shape_v.push_back(whole(d, "shape"));
     }
     if (shape_v.empty()) fail("parameter 'shape' is empty");
     v = ir::add_input(graph_, node_->name, shape_v, options_.input_domain, ir::Timing::timed);
@@ -212,7 +225,7 @@ void Lowering::lower(size_t index) {
     v = input();
     if (const ir::Tensor* s = numeric("shape", false)) {
       ir::Shape want;
-      for (double d : s->data) want.push_back(static_cast<int64_t>(d));
+      for (double d : s->data) want.push_back(whole(d, "shape"));
       if (ir::numel(want) != ir::numel(shape(v)))
         edge_mismatch(want, "its parameter 'shape'");
     }

@@ -63,6 +63,8 @@ ir::ValueId keep_every(Lowering& l, ir::ValueId x, int64_t step, bool rows,
   swap.set("perm", std::vector<int64_t>{0, 2, 1});
   if (rows) x = l.emit(ir::Op::transpose, {x}, swap, {}, name + ".t");
   const int64_t n = l.shape(x).back(), kept = (n - 1) / step + 1;
+  l.require_elements({kept, n}, std::string("its selection of every ") + std::to_string(step) +
+                                    (rows ? "-th row" : "-th column"));
   ir::Tensor select = ir::make_tensor({kept, n}, 0.0, ir::DType::f64);
   for (int64_t o = 0; o < kept; ++o) select.data[static_cast<size_t>(o * n + o * step)] = 1.0;
   ir::ValueId y = l.emit(ir::Op::linear, {x}, {}, {{"weight", l.store(name + ".select", select)}},
@@ -85,6 +87,7 @@ ir::ValueId emit_conv(Lowering& l, ir::ValueId x, const ir::Tensor& weight,
       l.fail("its kernel (" + std::to_string(a->effective()) + " wide with dilation) is larger " +
              "than its input axis of " + std::to_string(a->n) + " padded by " +
              std::to_string(a->before) + " + " + std::to_string(a->after));
+  l.require_elements({co, ci, kh, kw}, "its kernel, dilated and padded as one conv2d weight,");
   ir::Tensor k = ir::make_tensor({co, ci, kh, kw}, 0.0, ir::DType::f64);
   const int64_t h0 = pad - h.before, w0 = pad - w.before;
   for (int64_t o = 0; o < co; ++o)
@@ -123,7 +126,7 @@ void check_spatial(Lowering& l, const ir::Shape& spatial) {
   const ir::Tensor* t = l.numeric("input_shape", false);
   if (!t) return;
   ir::Shape declared;
-  for (double d : t->data) declared.push_back(static_cast<int64_t>(d));
+  for (double d : t->data) declared.push_back(l.whole(d, "input_shape"));
   if (declared != spatial) l.edge_mismatch(declared, "its parameter 'input_shape', spatial axes");
 }
 
@@ -186,6 +189,7 @@ ir::ValueId pool(Lowering& l, bool average) {
   Axis h{xs[1], k[0], stride[0], 1, 0, 0}, w{xs[2], k[1], stride[1], 1, 0, 0};
   read_padding(l, {&h, &w}, 0);
   const int64_t c = xs[0];
+  l.require_elements({c, 1, k[0], k[1]}, "its pooling kernel, as one conv2d weight,");
   ir::Tensor weight = ir::make_tensor({c, 1, k[0], k[1]},
                                       average ? 1.0 / static_cast<double>(k[0] * k[1]) : 1.0,
                                       ir::DType::f64);

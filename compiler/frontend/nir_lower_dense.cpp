@@ -46,7 +46,7 @@ ir::ValueId flatten(Lowering& l) {
   const ir::Shape& xs = l.shape(x);
   if (const ir::Tensor* t = l.numeric("input_type", false)) {
     ir::Shape declared;
-    for (double d : t->data) declared.push_back(static_cast<int64_t>(d));
+    for (double d : t->data) declared.push_back(l.whole(d, "input_type"));
     if (declared != xs) l.edge_mismatch(declared, "its parameter 'input_type'");
   }
   const auto rank = static_cast<int64_t>(xs.size());

@@ -14,6 +14,11 @@
 
 namespace frontend::nir {
 
+// The largest magnitude of an integer parameter (a size, stride, padding, dilation, axis):
+// 2^31 - 1, far beyond any network's, so that sums and products of a few of them stay inside
+// int64 and a huge or non-finite value is refused before it is converted.
+inline constexpr int64_t kMaxIntegerParameter = (int64_t{1} << 31) - 1;
+
 // A parameter value in an error message: up to 9 significant digits.
 std::string num(double x);
 
@@ -33,6 +38,13 @@ class Lowering {
   const ir::Tensor* numeric(const std::string& key, bool required) const;
   // A numeric parameter broadcast (NumPy rules, or the same element count) to `shape`.
   ir::Tensor per_element(const std::string& key, const ir::Shape& shape) const;
+  // `x`, an element of parameter `key`, as an integer: an error naming the key unless it is a
+  // whole number within ±kMaxIntegerParameter.
+  int64_t whole(double x, const std::string& key) const;
+  // An error naming `what` unless a tensor of `shape` stays within kMaxDatasetElements elements
+  // (checked without overflow): the lowering's own tensors (dilated kernels, pooling weights,
+  // selections) are bounded as the file's datasets are.
+  void require_elements(const ir::Shape& shape, const std::string& what) const;
   // An integer-valued scalar parameter (shape {} or [1]), `fallback` when absent.
   int64_t integer(const std::string& key, int64_t fallback) const;
   // An int or a pair of ints ([h, w]); `fallback` when absent.

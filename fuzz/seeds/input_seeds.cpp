@@ -7,8 +7,11 @@
 #include "fuzz/seeds/seeds.h"
 #include "input/image_io.h"
 #include "input/png_codec.h"
+#include "tests/npy_header.h"
 
 namespace {
+
+using testing_helpers::npy_header;
 
 input::PngSamples samples(int64_t width, int64_t height, int channels, int bit_depth,
                           bool interlaced) {
@@ -21,19 +24,6 @@ input::PngSamples samples(int64_t width, int64_t height, int channels, int bit_d
   s.samples.resize(static_cast<size_t>(width * height * channels * (bit_depth / 8)));
   for (size_t i = 0; i < s.samples.size(); ++i) s.samples[i] = static_cast<uint8_t>(i * 37 + 11);
   return s;
-}
-
-// numpy.save's header (format version `major`) for the dtype and shape, padded to 64 bytes.
-std::string npy_header(const std::string& descr, const std::string& shape, int major) {
-  std::string dict = "{'descr': '" + descr + "', 'fortran_order': False, 'shape': " + shape + ", }";
-  const size_t length_bytes = major == 1 ? 2 : 4;
-  while ((8 + length_bytes + dict.size() + 1) % 64 != 0) dict += ' ';
-  dict += '\n';
-  std::string out = "\x93NUMPY";
-  out += static_cast<char>(major);
-  out += '\0';
-  for (size_t k = 0; k < length_bytes; ++k) out += static_cast<char>((dict.size() >> (8 * k)) & 0xff);
-  return out + dict;
 }
 
 // `count` elements holding 0 or 1 in their least significant byte (small integers, tiny floats).

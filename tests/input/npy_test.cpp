@@ -10,27 +10,13 @@
 
 #include "input/npy.h"
 #include "ir/error.h"
+#include "tests/npy_header.h"
 #include "tests/testing.h"
 
 namespace {
 
 using testing_helpers::message_of;
-
-// The header numpy.save writes for this dtype and shape ("(2, 3)", "(5,)", "()").
-std::string npy_header(const std::string& descr, const std::string& shape, int major = 1,
-                       bool fortran = false) {
-  std::string dict = "{'descr': '" + descr + "', 'fortran_order': " +
-                     (fortran ? "True" : "False") + ", 'shape': " + shape + ", }";
-  const size_t length_bytes = major == 1 ? 2 : 4;
-  const size_t fixed = 6 + 2 + length_bytes;
-  while ((fixed + dict.size() + 1) % 64 != 0) dict += ' ';
-  dict += '\n';
-  std::string out = "\x93NUMPY";
-  out += static_cast<char>(major);
-  out += '\0';
-  for (size_t k = 0; k < length_bytes; ++k) out += static_cast<char>((dict.size() >> (8 * k)) & 0xff);
-  return out + dict;
-}
+using testing_helpers::npy_header;
 
 // The bytes of `values` as `bytes`-wide elements in the given order, from their bit patterns.
 std::string data_of(const std::vector<uint64_t>& bits, size_t bytes, bool big_endian) {

@@ -27,19 +27,6 @@ std::vector<std::string> hostile_files() {
 // The reader's time limit for these runs: the endless loop ends after it.
 constexpr int kSeconds = 5;
 
-// HDF5's heap over-read on this file (1032 bytes copied out of an 11-byte chunk buffer) kills the
-// reader only where a memory checker sees it: under AddressSanitizer it is refused; in a plain
-// build HDF5 copies whatever lies beyond its buffer into the values and the file may be read
-// (docs/nir-file.md). Either way neurotile does not crash.
-bool refused_only_under_asan(const std::string& file) {
-#if defined(__SANITIZE_ADDRESS__)
-  (void)file;
-  return false;
-#else
-  return fs::path(file).filename() == "chunk_over_read.nir";
-#endif
-}
-
 class HostileNirCliTest : public ::testing::Test {
  protected:
   void SetUp() override { setenv("NEUROTILE_NIR_READ_SECONDS", std::to_string(kSeconds).c_str(), 1); }
@@ -55,10 +42,6 @@ TEST_F(HostileNirCliTest, EveryFileOnWhichHdf5FailsIsRefusedCleanlyByInspect) {
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     // The time limit (CPU or wall clock) plus the start of the process, sanitizers included.
     EXPECT_LT(seconds, kSeconds + 30) << file;
-    if (refused_only_under_asan(file)) {
-      EXPECT_TRUE(r.exit_code == 0 || r.exit_code == 1) << file << "\n" << r.err;
-      continue;
-    }
     EXPECT_EQ(r.exit_code, 1) << file << "\n" << r.err;  // a crash of neurotile is 128 + signal
     EXPECT_CONTAINS(r.err, "cannot read NIR file '" + file + "'");
     EXPECT_CONTAINS(r.err, "export it again (nir.write)");
@@ -73,16 +56,18 @@ TEST_F(HostileNirCliTest, TheEndlessGlobalHeapLoopStopsAtTheTimeLimitNamingIt) {
   EXPECT_CONTAINS(r.err, "did not finish within " + std::to_string(kSeconds) + " s");
 }
 
+TEST_F(HostileNirCliTest, TheIntegerOfImpossibleSizeIsRefusedBeforeHdf5OverReadsItsChunk) {
+  const std::string file = testing_paths::source_dir() + "/fuzz/regressions/nir_hdf5/chunk_over_read.nir";
+  const cli::Result r = cli::run("inspect '" + file + "' --dt 1e-3");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_CONTAINS(r.err, "has an integer type of 1032 bytes; NIR integers are 1, 2, 4 or 8 bytes");
+}
+
 TEST_F(HostileNirCliTest, CompileWritesNoOutputFileForAnyOfThem) {
   const std::string dir = testing_paths::temp_dir("hostile-nir");
   for (const std::string& file : hostile_files()) {
     const std::string out = dir + "/" + fs::path(file).stem().string() + ".ntb";
     const cli::Result r = cli::run("compile '" + file + "' --dt 1e-3 --timesteps 4 -o '" + out + "'");
-    if (refused_only_under_asan(file)) {
-      EXPECT_TRUE(r.exit_code == 0 || r.exit_code == 1) << file << "\n" << r.err;
-      fs::remove(out);
-      continue;
-    }
     EXPECT_EQ(r.exit_code, 1) << file << "\n" << r.err;
     EXPECT_CONTAINS(r.err, "cannot read NIR file '" + file + "'");
     EXPECT_FALSE(fs::exists(out)) << out;

@@ -60,3 +60,31 @@ TEST(NirLowerRefusal, AnEdgeWhoseShapesDisagreeNamesBothEnds) {
 }
 
 }  // namespace
+
+// A conv2d's padding and dilation lower into one dense kernel: values beyond any network's are
+// refused before anything is allocated (the nir fuzz target's padding of 1.1e16 asked for 2^60
+// bytes), and so is a kernel that would pass the reader's per-tensor limit.
+nir::Node conv_with(std::vector<std::pair<std::string, nir::Param>> extra) {
+  std::vector<std::pair<std::string, nir::Param>> params{
+      {"weight", tensor({1, 1, 3, 3}, std::vector<double>(9, 0.5))}};
+  for (auto& p : extra) params.push_back(std::move(p));
+  return node("conv", "Conv2d", std::move(params));
+}
+
+TEST(NirLowerRefusal, AConvPaddingBeyondTwoToThe31IsRefusedNamingIt) {
+  error_of([] { lower(chain({1, 8, 8}, {conv_with({{"padding", vec({1.1e16, 1})}})}, {1, 8, 8})); },
+           {"NIR node 'conv' (Conv2d)", "parameter 'padding' holds 1.1e+16",
+            "a whole number within +-2147483647"});
+  error_of([] { lower(chain({1, 8, 8}, {conv_with({{"dilation", vec({1, -3e9})}})}, {1, 8, 8})); },
+           {"parameter 'dilation' holds -3e+09"});
+}
+
+TEST(NirLowerRefusal, AConvWhoseDilatedKernelPassesTheTensorLimitIsRefused) {
+  error_of([] {
+    lower(chain({1, 8, 8},
+                {conv_with({{"padding", vec({20000, 20000})}, {"dilation", vec({20000, 20000})}})},
+                {1, 8, 8}));
+  }, {"its kernel, dilated and padded as one conv2d weight, would be a tensor of shape "
+      "[1, 1, 40001, 40001]",
+      "limit of 134217728 elements"});
+}
