@@ -155,6 +155,10 @@ neurotile_library(neurotile_sim sim)
 target_link_libraries(neurotile_sim PUBLIC neurotile_runtime neurotile_ir)
 
 file(GLOB tool_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/*.cpp)
+# The sweep's own files (tools/sweep/); its MPI runner is built only in an MPI build.
+file(GLOB sweep_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/sweep/*.cpp)
+list(FILTER sweep_sources EXCLUDE REGEX "/mpi_runner\\.cpp$")
+list(APPEND tool_sources ${sweep_sources})
 # The version and the commit `neurotile --version` prints, refreshed at every build (and once now,
 # so the file exists); only the CLI's one generated file depends on the commit.
 set(build_commit_cpp ${CMAKE_BINARY_DIR}/generated/build_commit.cpp)
@@ -178,6 +182,30 @@ file(GLOB installed_vocabularies CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/models/vo
 install(FILES ${installed_configs} DESTINATION ${install_models_dir})
 install(FILES ${installed_profiles} DESTINATION ${install_models_dir}/hw)
 install(FILES ${installed_vocabularies} DESTINATION ${install_models_dir}/vocab)
+
+# Sweeps over the ranks of an MPI job (tools/sweep/mpi_runner.h, docs/sweep-mpi.md): on by default
+# when CMake finds an MPI for C++ (Debian: libopenmpi-dev and openmpi-bin, tools/setup.sh); without
+# it `neurotile sweep` runs its points in one process. Code built with it sees NEUROTILE_HAVE_MPI.
+find_package(MPI COMPONENTS CXX QUIET)
+option(NEUROTILE_MPI "Share a sweep's points over the ranks of an MPI job" ${MPI_CXX_FOUND})
+if(NEUROTILE_MPI)
+  if(NOT MPI_CXX_FOUND)
+    message(FATAL_ERROR "NEUROTILE_MPI is ON but CMake found no MPI for C++: install it "
+                        "(Debian: libopenmpi-dev openmpi-bin, as tools/setup.sh does) or "
+                        "configure with -DNEUROTILE_MPI=OFF")
+  endif()
+  message(STATUS "neurotile: MPI sweeps ON (MPI ${MPI_CXX_VERSION}, ${MPIEXEC_EXECUTABLE})")
+  add_library(neurotile_sweep_mpi STATIC ${CMAKE_SOURCE_DIR}/tools/sweep/mpi_runner.cpp)
+  target_include_directories(neurotile_sweep_mpi PUBLIC ${CMAKE_SOURCE_DIR})
+  # Only MPI's C API is used: its deprecated C++ bindings stay out of every build.
+  target_compile_definitions(neurotile_sweep_mpi PUBLIC NEUROTILE_HAVE_MPI=1
+                             PRIVATE OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
+  target_link_libraries(neurotile_sweep_mpi PUBLIC fmt::fmt PRIVATE MPI::MPI_CXX)
+  target_link_libraries(neurotile PRIVATE neurotile_sweep_mpi)
+else()
+  message(STATUS "neurotile: MPI sweeps OFF (no MPI for C++ found, or -DNEUROTILE_MPI=OFF): "
+                 "`neurotile sweep` runs in one process")
+endif()
 
 add_subdirectory(bench)
 

@@ -46,6 +46,11 @@ target_sources(sim_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/spike_train_net.cpp
 target_sources(tools_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/spike_train_net.cpp)
 # The .pt files of write_pt_files.py, for the CLI tests of PyTorch checkpoints.
 target_sources(tools_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/compiler/frontend/pt/pt_files.cpp)
+# The sweep's spec, point sets, Pareto front, results file and figure levels, tested without
+# the CLI.
+target_sources(tools_tests PRIVATE ${CMAKE_SOURCE_DIR}/tools/sweep/sweep_spec.cpp
+               ${CMAKE_SOURCE_DIR}/tools/sweep/pareto.cpp ${CMAKE_SOURCE_DIR}/tools/sweep/results_file.cpp
+               ${CMAKE_SOURCE_DIR}/tools/sweep/figure_level.cpp)
 
 # An op registry record that leaves a field out does not compile; the same record complete does.
 set(op_record ${CMAKE_CURRENT_SOURCE_DIR}/ir/compile_checks/op_record.cc)
@@ -104,12 +109,45 @@ if(DEBIAN_PYTHON)
                        PROPERTIES LABELS heavy TIMEOUT 1200)
   set_tests_properties(torch_cross_check_libero_f32_teacher_forced PROPERTIES COST 50)
   set_tests_properties(torch_twin_unittests PROPERTIES TIMEOUT 600)
+  # models/torch/fixed_point_file.py on the file `compile --export-quant` writes for tiny (the
+  # twin's unit tests skip that part: they run without the CLI).
+  add_test(NAME torch_fixed_point_file
+           COMMAND ${DEBIAN_PYTHON} -m unittest discover -s ${CMAKE_SOURCE_DIR}/models/torch/tests
+                   -p test_fixed_point_file.py)
+  set_tests_properties(torch_fixed_point_file PROPERTIES
+                       ENVIRONMENT "NEUROTILE_BINARY=$<TARGET_FILE:neurotile>;OPENBLAS_NUM_THREADS=1")
   # One BLAS thread per test (OpenBLAS, tools/setup.sh): `ctest -j2` already runs two tests on the
   # two cores, and a twin's numbers then do not depend on the machine's core count.
+  # The fixed-point twin (models/torch/fixed_point.py) against the fixed-point interpreter, bit
+  # for bit: every value of tiny at each weight width on three observations, and libero's
+  # neuron layers and actions on one.
+  set(fixed_point_check ${DEBIAN_PYTHON} ${CMAKE_SOURCE_DIR}/models/torch/fixed_point_check.py
+      --neurotile $<TARGET_FILE:neurotile>)
+  foreach(bits 4 8 16)
+    add_test(NAME torch_fixed_point_tiny_w${bits}
+             COMMAND ${fixed_point_check} --model tiny --weight-bits ${bits} --seeds 1,2,3
+                     --values all)
+  endforeach()
+  # The differentiable fixed-point forward (models/torch/qat.py) on tiny's 8-bit export: equal
+  # to the exact twin, gradients on every weight, a few Adam steps lowering the distillation loss;
+  # and compile --import-quant of a fine-tuned export: its codes in the binary, the simulator, the
+  # interpreter and the twin bit-exact, a changed threshold refused.
+  add_test(NAME torch_qat_tiny
+           COMMAND ${DEBIAN_PYTHON} -m unittest discover -s ${CMAKE_SOURCE_DIR}/models/torch/tests
+                   -p test_qat.py)
+  set_tests_properties(torch_qat_tiny PROPERTIES
+                       ENVIRONMENT "NEUROTILE_BINARY=$<TARGET_FILE:neurotile>;OPENBLAS_NUM_THREADS=1"
+                       COST 15)
+  add_test(NAME torch_fixed_point_libero
+           COMMAND ${fixed_point_check} --checkpoint ${libero_seed1} --seeds 1)
+  set_tests_properties(torch_fixed_point_libero PROPERTIES FIXTURES_REQUIRED libero_seed1
+                       LABELS heavy TIMEOUT 1800 COST 60)
   set_tests_properties(torch_twin_unittests torch_cross_check_tiny_f64_seed1
                        torch_cross_check_tiny_f64_seed2 torch_cross_check_tiny_f64_seed3
                        torch_cross_check_tiny_f32_teacher_forced torch_cross_check_libero_f64
-                       torch_cross_check_libero_f32_teacher_forced
+                       torch_cross_check_libero_f32_teacher_forced torch_fixed_point_tiny_w4
+                       torch_fixed_point_tiny_w8 torch_fixed_point_tiny_w16
+                       torch_fixed_point_libero
                        PROPERTIES ENVIRONMENT OPENBLAS_NUM_THREADS=1)
 endif()
 
@@ -189,3 +227,8 @@ set_tests_properties(bench_micro_benchmarks_each_run_once
                      PROPERTIES LABELS bench TIMEOUT 600)
 set_tests_properties(bench_nir_fc_quick_prints_every_profile_and_figure PROPERTIES
                      SKIP_RETURN_CODE 77)
+
+# A sweep's points over the ranks of an MPI job (tools/sweep/mpi_runner.h).
+if(NEUROTILE_MPI)
+  add_subdirectory(sweep_mpi)
+endif()

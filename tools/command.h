@@ -15,5 +15,6 @@ void add_demo_command(CLI::App& app);
 void add_view_command(CLI::App& app);
 void add_sensitivity_command(CLI::App& app);
 void add_noc_bench_command(CLI::App& app);
+void add_sweep_command(CLI::App& app);
 
 }  // namespace tools

@@ -3,16 +3,21 @@
 //  [--hw H] [--weight-bits B] [--calib DIR]
 //  [--emit=ir|ntb] -o FILE.{ir,ntb} [--strategy S] [--chips N | --max-latency US]
 //  [--traffic profile|uniform]
-//  [--dump-after=STAGE [--dump-path FILE]] [--json PATH]`: the compile driver
+//  [--dump-after=STAGE [--dump-path FILE]] [--export-quant FILE.safetensors]
+//  [--import-quant FILE.safetensors] [--json PATH]`: the compile driver
 // (compiler/driver/driver.h) from the checkpoint to the fixed-point graph (--emit=ir) or the
-// binary, with the quantization report; this file parses the options and prints the facts.
+// binary, with the quantization report, and the fixed-point graph for a PyTorch twin
+// (--export-quant; alone it stops after quantize), or from a fixed-point graph with fine-tuned
+// weight codes (--import-quant); this file parses the options and prints the facts.
 #include <sys/resource.h>
 
 #include <chrono>
+#include <filesystem>
 #include <map>
 
 #include <fmt/core.h>
 
+#include "compiler/codegen/fixed_point_export.h"
 #include "compiler/driver/driver.h"
 #include "compiler/mapping/placer.h"
 #include "compiler/passes/quantization_report.h"
@@ -22,6 +27,7 @@
 #include "runtime/program.h"
 #include "sim/simulator.h"
 #include "tools/command.h"
+#include "tools/import_quant.h"
 #include "tools/lowering.h"
 #include "tools/mapping_report.h"
 #include "tools/nir_quantization_report.h"
@@ -44,6 +50,8 @@ struct CompileArgs {
   std::string dump_ir;  // the older spelling of --dump-after
   std::string dump_path;
   std::string json;
+  std::string export_quant;  // the fixed-point export file (docs/fixed-point-export.md)
+  std::string import_quant;  // an export with fine-tuned weight codes (tools/import_quant.h)
   int64_t report_count = 1;
   bool baselines = true;  // the report also runs rounded weights alone and float32
   double input_bound = 1.0;  // a NIR graph's real-valued inputs: |x| <= this
@@ -132,10 +140,24 @@ double simulated_latency(const runtime::Program& program, const ir::Inputs& obse
   return sim::simulate(program, observation).first_chunk.latency_us;
 }
 
+// --export-quant and --import-quant name a fixed-point export (docs/fixed-point-export.md).
+void require_export_path(const std::string& flag, const std::string& path) {
+  if (!path.ends_with(".safetensors"))
+    throw ir::Error(flag + " " + path + ": the fixed-point export is a safetensors file (compile "
+                    "--export-quant); give a path ending in .safetensors");
+}
+
 void run_compile(CompileArgs a) {
   const auto start = std::chrono::steady_clock::now();
-  if (a.output.empty()) throw ir::Error("compile needs -o FILE.ir or -o FILE.ntb");
+  if (a.output.empty() && a.export_quant.empty())
+    throw ir::Error("compile needs -o FILE.ir or -o FILE.ntb (or --export-quant FILE.safetensors "
+                    "alone, which stops after quantize)");
+  if (!a.export_quant.empty()) require_export_path("--export-quant", a.export_quant);
+  if (!a.export_quant.empty() && a.export_quant == a.output)
+    throw ir::Error("--export-quant and -o name the same file '" + a.output + "'; give two paths");
   if (a.emit.empty()) a.emit = a.output.ends_with(".ntb") ? "ntb" : "ir";
+  if (a.output.empty() && a.emit == "ntb")
+    throw ir::Error("--emit=ntb needs -o FILE.ntb, the binary's path");
   if (a.emit != "ir" && a.emit != "ntb")
     throw ir::Error("--emit=" + a.emit + " is unknown: use --emit=ir (the fixed-point graph as "
                     "text) or --emit=ntb (the binary)");
@@ -149,7 +171,8 @@ void run_compile(CompileArgs a) {
       compile_options(a.lowering, a.emit == "ntb" ? "codegen" : "quantize");
   options.dump_after = a.dump_after.empty() ? a.dump_ir : a.dump_after;
   options.dump_path = a.dump_path.empty() && !options.dump_after.empty()
-                          ? a.output + "." + options.dump_after
+                          ? (a.output.empty() ? a.export_quant : a.output) + "." +
+                                options.dump_after
                           : a.dump_path;
   options.report_count = a.report_count;
   options.report_baselines = a.baselines;
@@ -170,11 +193,37 @@ void run_compile(CompileArgs a) {
     };
   if (!options.dump_after.empty())
     driver::require_stage(options.dump_after, a.dump_ir.empty() ? "--dump-after" : "--dump-ir");
+  if (!a.import_quant.empty()) {
+    require_export_path("--import-quant", a.import_quant);
+    // The quantize stage's graph replaced before it is verified: every later stage, the
+    // quantization report and the traffic profile see the imported codes.
+    options.after_stage = [&a](const std::string& stage, driver::StageOutput& output) {
+      if (stage == "quantize") *output.graph = import_fixed_point(a.import_quant, *output.graph);
+    };
+  }
   const driver::Compilation m = driver::compile(options);
   progress.done();
   const auto write_start = std::chrono::steady_clock::now();
-  if (m.binary.empty()) ir::write_file_atomically(a.output, ir::print(m.fixed));
-  else ir::write_file_atomically(a.output, m.binary);
+  // The export first: it is the output that can still be refused (docs/fixed-point-export.md),
+  // and then nothing is written. A binary's compile has handed its fixed-point graph to the
+  // binary, which gives it back.
+  nlohmann::json exported;
+  if (!a.export_quant.empty()) {
+    const bool released = !m.binary.empty() && m.fixed.nodes.empty();
+    const ir::Graph fixed = released
+        ? runtime::load_program_bytes(m.binary, "the emitted binary").graph
+        : ir::Graph();
+    const ir::Graph& graph = released ? fixed : m.fixed;
+    codegen::write_fixed_point_export(a.export_quant, graph);
+    exported = {{"path", a.export_quant},
+                {"bytes", std::filesystem::file_size(a.export_quant)},
+                {"tensors", graph.params.size()},
+                {"nodes", graph.nodes.size()}};
+  }
+  if (!a.output.empty()) {
+    if (m.binary.empty()) ir::write_file_atomically(a.output, ir::print(m.fixed));
+    else ir::write_file_atomically(a.output, m.binary);
+  }
   // Per stage: wall seconds, CPU seconds, the seconds of its verification, and the peak
   // resident memory when it ended.
   nlohmann::json stage_s = nlohmann::json::object();
@@ -233,11 +282,19 @@ void run_compile(CompileArgs a) {
   facts["stage_peak_mib"] = stage_peak_mib;
   facts["compile_cpu_s"] = driver::process_cpu_seconds();
   facts["peak_memory_mib"] = peak_memory_mib();
-  fmt::print("\nwrote the {} to {}{} ({:.1f} s, peak memory {:.0f} MiB)\n",
-             m.binary.empty() ? "fixed-point graph" : "binary", a.output,
-             options.dump_after.empty() ? "" : " and the " + options.dump_after + " stage's "
-                                                   "output to " + options.dump_path,
-             seconds, peak_memory_mib());
+  if (!exported.is_null()) facts["export_quant"] = exported;
+  std::string wrote;
+  if (!a.output.empty())
+    wrote = fmt::format("the {} to {}", m.binary.empty() ? "fixed-point graph" : "binary",
+                        a.output);
+  if (!a.export_quant.empty())
+    wrote += fmt::format("{}the fixed-point export ({} tensors, {} bytes) to {}",
+                         wrote.empty() ? "" : ", ", exported["tensors"].get<size_t>(),
+                         exported["bytes"].get<uintmax_t>(), a.export_quant);
+  if (!options.dump_after.empty())
+    wrote += " and the " + options.dump_after + " stage's output to " + options.dump_path;
+  fmt::print("\nwrote {} ({:.1f} s, peak memory {:.0f} MiB)\n", wrote, seconds,
+             peak_memory_mib());
   write_json(a.json, facts);
 }
 
@@ -292,6 +349,15 @@ void add_compile_command(CLI::App& app) {
                 "the report also runs the float graph with rounded weights and in float32, to "
                 "tell the quantizer's error from the model's sensitivity (default on; on libero "
                 "they add about 30 s and 1 GiB)");
+  cmd->add_option("--export-quant", args->export_quant,
+                  "also write the fixed-point graph (weight codes, scales, requantization, "
+                  "thresholds, every out_scale) as FILE.safetensors for a PyTorch twin "
+                  "(docs/fixed-point-export.md); without -o the compile stops after quantize");
+  cmd->add_option("--import-quant", args->import_quant,
+                  "compile this fixed-point export (FILE.safetensors, an --export-quant of the "
+                  "same model with fine-tuned conv2d/linear weight codes, models/torch/qat.py) "
+                  "in place of the quantize stage's graph "
+                  "(docs/quantization-aware-training.md)");
   cmd->add_option("--json", args->json, "also write the facts as JSON to this file");
   cmd->callback([args] { run_compile(*args); });
 }

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   tools::add_view_command(app);
   tools::add_sensitivity_command(app);
   tools::add_noc_bench_command(app);
+  tools::add_sweep_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

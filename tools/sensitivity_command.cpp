@@ -26,6 +26,7 @@
 #include "tools/command.h"
 #include "tools/lowering.h"
 #include "tools/observation_input.h"
+#include "tools/profile_variant.h"
 #include "tools/report.h"
 #include "tools/svg_tornado.h"
 
@@ -91,19 +92,6 @@ std::function<runtime::Program(const runtime::HardwareProfile&)> remap_binary_of
     options.mapping.strategy = strategy;
     return driver::place_route_codegen(fixed, varied, std::move(partitioned), options).program;
   };
-}
-
-// The profile file's text with one figure's value replaced, for a recompile.
-std::string varied_profile_json(const std::string& profile_json,
-                                const runtime::HardwareProfile& varied,
-                                const std::string& varied_name) {
-  nlohmann::json root = nlohmann::json::parse(profile_json);
-  root["name"] = varied_name;
-  runtime::for_each_profile_field(varied, [&](const runtime::ProfileField& f, const auto& member) {
-    nlohmann::json& entry = f.energy ? root["energy"][f.name] : root[f.name];
-    entry["value"] = member;
-  });
-  return root.dump(2);
 }
 
 // Recompiles the checkpoint for a varied profile: the profile is written to a scratch file the

@@ -16,6 +16,7 @@ packages=(
   chromium  # the view test renders its SVG headless
   clang-14 libclang-rt-14-dev  # the libFuzzer build (build-fuzz, tools/fuzz.sh, docs/reliability.md)
   time  # /usr/bin/time: bench/run.sh's CPU and peak memory (its --quick test runs in ctest)
+  libopenmpi-dev openmpi-bin  # `mpirun -n N neurotile sweep` (docs/sweep-mpi.md); CMake's NEUROTILE_MPI
 )
 
 missing=()

@@ -1,7 +1,8 @@
-// `neurotile view (FILE.ntb | SIM.json) -o FILE.svg [--json PATH]`: one self-contained SVG of a
-// compiled binary: its core map by module, the traffic on every link (predicted for a binary,
-// simulated for the JSON of `simulate --json`) and per-module bars; prints the per-module
-// figures it drew. docs/view.md explains how to read the picture.
+// `neurotile view (FILE.ntb | SIM.json | RESULTS.jsonl) -o FILE.svg [--json PATH]`: one
+// self-contained SVG of a compiled binary: its core map by module, the traffic on every link
+// (predicted for a binary, simulated for the JSON of `simulate --json`) and per-module bars;
+// prints the per-module figures it drew. docs/view.md explains how to read the picture. A
+// sweep's results file (docs/design-space.md) is drawn as its latency-energy scatter and front.
 #include <algorithm>
 #include <map>
 
@@ -14,6 +15,7 @@
 #include "tools/svg_palette.h"
 #include "tools/svg_view.h"
 #include "tools/svg_view_input.h"
+#include "tools/sweep/sweep_report.h"
 
 namespace tools {
 namespace {
@@ -43,7 +45,20 @@ nlohmann::json links_json(const ViewInput& view) {
           {"max_flits", max_flits}};
 }
 
+// A sweep's results: the scatter, and the front as a table.
+void run_sweep_view(const ViewArgs& a) {
+  const sweep::SweepResults r = sweep::load_sweep_results(a.input);
+  const std::vector<sweep::FrontPoint> front = sweep::sweep_front(r);
+  ir::write_file_atomically(a.output, sweep::render_sweep_svg(r, front, sweep::sweep_title(r)));
+  fmt::print("{}: {} points, {} on the Pareto front over (latency, hardware energy, chips) -> "
+             "{}\n{}",
+             a.input, r.points.size(), front.size(), a.output, sweep::front_table(r, front, {}));
+  write_json(a.json, {{"input", a.input}, {"svg", a.output}, {"points", r.points.size()},
+                      {"front", sweep::front_json(r, front, {})}});
+}
+
 void run_view(const ViewArgs& a) {
+  if (a.input.ends_with(".jsonl")) return run_sweep_view(a);
   const ViewInput view = load_view_input(a.input);
   ir::write_file_atomically(a.output, render_view_svg(view));
 
@@ -93,7 +108,8 @@ void add_view_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "view", "Draw a binary (or a simulation's JSON) as an SVG: core map, link traffic, modules");
   cmd->add_option("input", args->input,
-                  "compiled binary (.ntb) or the JSON of `neurotile simulate --json`")
+                  "compiled binary (.ntb), the JSON of `neurotile simulate --json`, or a "
+                  "sweep's results (.jsonl)")
       ->required();
   cmd->add_option("-o,--output", args->output, "SVG file to write")->required();
   cmd->add_option("--json", args->json, "also write the per-module figures as JSON to this file");

@@ -193,6 +193,22 @@ void check_options(const CompileOptions& o) {
                     "graph input), got " + std::to_string(o.nir_input_bound));
 }
 
+// A checkpoint's inference form quantized on its calibration observations and the recorded
+// ranges; a NIR graph's on its worst-case ranges.
+ir::Graph quantize_form(const Compilation& c, const CompileOptions& o,
+                        const passes::QuantizeOptions& options, const passes::RealRanges& measured) {
+  if (!c.nir) return passes::quantize(c.model, options, c.calibration, &measured);
+  passes::WorstCaseOptions bounds;
+  bounds.input_bound = o.nir_input_bound;
+  const passes::RealRanges worst = passes::worst_case_ranges(c.model, bounds);
+  return passes::quantize(c.model, options, {}, &worst);
+}
+
+void verify_fixed(const ir::Graph& fixed) {
+  verify_graph(fixed);
+  runtime::check_fixed_point_attributes(fixed);
+}
+
 // What a compile calibrates on: observations (a checkpoint's model), or, for a NIR graph, which
 // comes without any (docs/nir.md, "Fixed-point form"), nothing: the passes measure nothing,
 // quantize takes worst-case ranges of the inference form (from --input-bound), the report runs
@@ -220,11 +236,7 @@ struct Calibrator {
   }
 
   ir::Graph quantize(const passes::QuantizeOptions& options, const passes::RealRanges& measured) {
-    if (!c.nir) return passes::quantize(c.model, options, c.calibration, &measured);
-    passes::WorstCaseOptions bounds;
-    bounds.input_bound = o.nir_input_bound;
-    const passes::RealRanges worst = passes::worst_case_ranges(c.model, bounds);
-    return passes::quantize(c.model, options, {}, &worst);
+    return quantize_form(c, o, options, measured);
   }
 
   // After quantize: a NIR graph's weight errors, and the report when report_count > 0, on
@@ -323,7 +335,7 @@ Compilation compile(const CompileOptions& o) {
   const std::vector<ir::Inputs> observations = calibrator.observations();
   c.times.push_back(calibration_clock.stop());
   // The real values' ranges reassociate_attention's float runs record, for quantize to reuse.
-  passes::RealRanges ranges;
+  passes::RealRanges& ranges = c.ranges;
   for (const passes::Pass& pass : passes::pipeline_passes()) {
     passes::PassReport report;
     stages.run(pass.name, [&] {
@@ -340,10 +352,7 @@ Compilation compile(const CompileOptions& o) {
         options.weight_bits = c.weight_bits;
         options.membrane_bits = c.membrane_bits;
         c.fixed = calibrator.quantize(options, ranges);
-      }, {&c.fixed, nullptr, nullptr}, "graph", [&] {
-        verify_graph(c.fixed);
-        runtime::check_fixed_point_attributes(c.fixed);
-      });
+      }, {&c.fixed, nullptr, nullptr}, "graph", [&] { verify_fixed(c.fixed); });
   calibrator.report();
   if (stop("quantize")) return c;
   c.model = ir::Graph();  // the mapping stages read the fixed-point form only: free the float one
@@ -372,6 +381,16 @@ Mapped place_route_codegen(const ir::Graph& fixed, const runtime::HardwareProfil
   Stages stages(options, times);
   return map_stages(stages, fixed, hw, std::move(partitioned), options.mapping, options.stop_after,
                     nullptr, parameters);
+}
+
+ir::Graph quantize_at(const Compilation& c, const CompileOptions& options, int weight_bits,
+                      int membrane_bits) {
+  passes::QuantizeOptions q;
+  q.weight_bits = weight_bits;
+  q.membrane_bits = membrane_bits;
+  ir::Graph fixed = quantize_form(c, options, q, c.ranges);
+  verified("quantize", "graph", [&] { verify_fixed(fixed); });
+  return fixed;
 }
 
 std::vector<ir::Inputs> nir_report_inputs(const ir::Graph& graph, double rate, double input_bound,

@@ -127,6 +127,9 @@ struct Compilation {
   // start, which read only the fixed-point form.
   ir::Graph model;
   std::vector<passes::PassReport> passes;
+  // The real values' ranges reassociate_attention's float runs recorded (real_ranges.h), which
+  // quantize reuses; kept for quantize_at.
+  passes::RealRanges ranges;
   // After quantize; emptied once codegen has emitted the binary, which holds it
   // (runtime::load_program_bytes(binary).graph gives it back), except under --max-latency.
   ir::Graph fixed;
@@ -170,6 +173,14 @@ Mapped place_route_codegen(const ir::Graph& fixed, const runtime::HardwareProfil
                            mapping::CoreMap partitioned, const CompileOptions& options,
                            std::vector<StageTime>* times = nullptr,
                            const codegen::EncodedParameters* parameters = nullptr);
+
+// The quantize stage again on a compile stopped after the float passes (`c.model` the inference
+// form, its calibration and ranges kept), at `weight_bits` and `membrane_bits`: the fixed-point
+// graph compile makes at those widths (the same calibration, the same recorded ranges),
+// verified as the stage verifies it. For a sweep that quantizes one float graph at several
+// widths. Throws ir::Error for a width the quantizer does not support.
+ir::Graph quantize_at(const Compilation& c, const CompileOptions& options, int weight_bits,
+                      int membrane_bits);
 
 // A NIR graph's report inputs (docs/nir.md "Quantization report"): `count` Poisson inputs
 // (input::poisson_inputs) of `rate` over graph.timesteps steps, seeds kNirReportSeed + k; a

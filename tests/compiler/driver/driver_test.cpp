@@ -204,3 +204,24 @@ TEST(Driver, RefusesToDumpAStageItDoesNotRun) {
 }
 
 }  // namespace
+
+namespace {
+
+// quantize_at on a compile stopped after the float passes gives, at each width, the fixed-point
+// graph a whole compile makes at that width.
+TEST(Driver, QuantizeAtGivesTheGraphCompileMakesAtThatWidth) {
+  const driver::CompileOptions floated_options =
+      tiny_options(passes::pipeline_passes().back().name);
+  const driver::Compilation floated = driver::compile(floated_options);
+  ASSERT_GT(floated.ranges.observations, 0);
+  for (const int bits : {4, 8}) {
+    driver::CompileOptions whole = tiny_options("quantize");
+    whole.weight_bits = bits;
+    const driver::Compilation c = driver::compile(whole);
+    const ir::Graph again = driver::quantize_at(floated, floated_options, bits, c.membrane_bits);
+    EXPECT_EQ(ir::print(again), ir::print(c.fixed)) << bits << "-bit weights";
+  }
+  EXPECT_THROW((void)driver::quantize_at(floated, floated_options, 5, 24), ir::Error);
+}
+
+}  // namespace
