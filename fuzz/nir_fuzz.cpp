@@ -6,10 +6,10 @@
 // HDF5 (the distribution's library, not instrumented) crashes, loops or allocates without bound
 // on some damaged files before the reader's checks can turn them away; neurotile reads files in a
 // child process for that (compiler/frontend/nir_sandbox.h, fuzz/regressions/nir_hdf5/). So each
-// input is first read by a forked child: an input the child does not survive is HDF5's and the
-// child process's to answer (tested by HostileNirCliTest), and only the inputs it survives are
-// read again in this process, where the sanitizers and the coverage see the reader and the
-// lowering.
+// input is first read by a forked reader process (below): an input the reader does not survive is
+// HDF5's and the child process's to answer (tested by HostileNirCliTest), and only the inputs it
+// survives are read again in this process, where the sanitizers and the coverage see the reader
+// and the lowering.
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/socket.h>
@@ -17,11 +17,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
 #include <string>
 #include <string_view>
+
+#include <hdf5.h>
 
 #include "compiler/frontend/nir_file.h"
 #include "compiler/frontend/nir_lower.h"
@@ -47,10 +50,10 @@
 
 namespace {
 
-// A child still reading after this much CPU time is HDF5 looping: the corpus's largest file is
-// read in both processes and lowered in 5.4 ms (docs/reliability.md). HDF5 loops on many mutants
-// of a file with a damaged global heap, so this limit weighs on the target's speed. The wall-clock alarm is a backstop for a child
-// that sleeps or waits.
+// A reader still reading one input after this much CPU time is HDF5 looping: the corpus's
+// largest file is read in both processes and lowered in 5.4 ms (docs/reliability.md). HDF5 loops
+// on many mutants of a file with a damaged global heap, so this limit weighs on the target's
+// speed. The wall-clock alarm is a backstop for a reader that sleeps or waits.
 constexpr suseconds_t kChildCpuMicroseconds = 50000;
 constexpr unsigned kChildSeconds = 5;
 
@@ -70,11 +73,9 @@ void end_on_large_malloc(const volatile void*, size_t size) {
 }
 #endif
 
-// Reads `bytes` in this (forked) child with its limits and ends it: status 0 when the reader
-// accepted or refused the file with ir::Error, a signal when HDF5 crashed or looped.
-[[noreturn]] void read_and_exit(std::string_view bytes) {
-  // The child is not the fuzzer: its death is no finding (no artifact, no report), and its
-  // time limits are its own, not libFuzzer's handlers of them.
+// Makes this forked process a reader of untrusted files: its death is no finding (no artifact,
+// no report), its output goes nowhere, and its time limits are its own, not libFuzzer's handlers.
+void become_reader() {
 #ifdef NEUROTILE_FUZZ_SANITIZED
   __sanitizer_set_death_callback(nullptr);
 #endif
@@ -88,13 +89,28 @@ void end_on_large_malloc(const volatile void*, size_t size) {
   }
   signal(SIGALRM, SIG_DFL);
   signal(SIGPROF, SIG_DFL);
+}
+
+// Reads `bytes` under the limits: a read past them ends this process with SIGPROF or SIGALRM.
+// Returns when the reader accepted the file or refused it with ir::Error.
+void read_within_limits(std::string_view bytes) {
   const itimerval cpu{{0, 0}, {0, kChildCpuMicroseconds}};
+  const itimerval off{{0, 0}, {0, 0}};
   setitimer(ITIMER_PROF, &cpu, nullptr);
   alarm(kChildSeconds);
   try {
     (void)read_image(bytes);
   } catch (const ir::Error&) {
   }
+  alarm(0);
+  setitimer(ITIMER_PROF, &off, nullptr);
+}
+
+// Reads `bytes` in this (forked) child and ends it: status 0 when the reader accepted or refused
+// the file, a signal or another status when HDF5 crashed, looped or allocated past the limit.
+[[noreturn]] void read_and_exit(std::string_view bytes) {
+  become_reader();
+  read_within_limits(bytes);
   _exit(0);
 }
 
@@ -104,15 +120,19 @@ bool survives_in_child(std::string_view bytes) {
   if (child < 0) return true;  // no child: read in this process only
   if (child == 0) read_and_exit(bytes);
   int status = 0;
-  while (waitpid(child, &status, 0) < 0) {
+  while (waitpid(child, &status, 0) < 0 && errno == EINTR) {
   }
   return WIFEXITED(status) && WEXITSTATUS(status) == 0;
 }
 
+// libFuzzer's own timers (SIGALRM for -timeout, and others) interrupt a blocking call without
+// SA_RESTART: EINTR is no end of the peer, only a retry. (Taking it for one made the fuzzer fork
+// every child itself from then on, at several times the cost.)
 bool write_all(int fd, const void* data, size_t size) {
   const char* p = static_cast<const char*>(data);
   while (size > 0) {
     const ssize_t n = send(fd, p, size, MSG_NOSIGNAL);
+    if (n < 0 && errno == EINTR) continue;
     if (n <= 0) return false;
     p += n;
     size -= static_cast<size_t>(n);
@@ -124,6 +144,7 @@ bool read_all(int fd, void* data, size_t size) {
   char* p = static_cast<char*>(data);
   while (size > 0) {
     const ssize_t n = ::read(fd, p, size);
+    if (n < 0 && errno == EINTR) continue;
     if (n <= 0) return false;
     p += n;
     size -= static_cast<size_t>(n);
@@ -131,26 +152,115 @@ bool read_all(int fd, void* data, size_t size) {
   return true;
 }
 
-// Forking the fuzzer for every input costs more than reading it: copying the page tables of a
-// process that holds the corpus and the sanitizers' shadow memory. So a small process, forked
-// once before libFuzzer loads anything (the zygote), forks the children instead. It serves
-// requests on a socket: the input's length (uint64) and bytes in, one byte out (1: the child
-// survived). It ends when the fuzzer closes the socket. Without it the fuzzer forks directly.
+// One request on a socket: the input's length (uint64) and bytes.
+bool send_input(int fd, std::string_view bytes) {
+  const uint64_t size = bytes.size();
+  return write_all(fd, &size, sizeof size) && write_all(fd, bytes.data(), size);
+}
+
+bool receive_input(int fd, std::string& input) {
+  uint64_t size = 0;
+  if (!read_all(fd, &size, sizeof size)) return false;
+  input.resize(size);
+  return size == 0 || read_all(fd, input.data(), size);
+}
+
+// A fresh child for every input spends most of its time on the memory it touches first (page
+// faults of the allocator, HDF5's metadata cache of every file it opens) and on being forked. A
+// reader that lives for a few inputs is faster: it reads input after input, each under the same
+// limits, and answers one byte per input once the read returned. When HDF5 crashes, loops or
+// allocates past the limit, the reader dies and the input counts as not survived; a new reader is
+// forked for the next. A reader is retired after kReadsPerReader inputs: a long-lived one maps
+// more and more memory, where a wild read inside HDF5 finds something to read instead of
+// crashing as it would in the fuzzer's process (a reader of 1 000 inputs let such a file through
+// to the fuzzer, docs/reliability.md). Retired after 10, the target runs at about three times the
+// rate of a child per input.
+constexpr int kReadsPerReader = 10;
+
+[[noreturn]] void serve_reads(int fd) {
+  become_reader();
+  std::string input;
+  while (receive_input(fd, input)) {
+    read_within_limits(input);
+    const char done = 1;
+    if (!write_all(fd, &done, 1)) break;
+  }
+  _exit(0);
+}
+
+class Reader {
+ public:
+  // Whether the reader read `bytes` and lived. `keep_closed` is a descriptor the reader must not
+  // hold (the zygote's end of the fuzzer's socket).
+  bool survives(std::string_view bytes, int keep_closed) {
+    if (fd_ >= 0 && served_ >= kReadsPerReader) retire();
+    if (fd_ < 0 && !start(keep_closed)) return survives_in_child(bytes);
+    char done = 0;
+    if (send_input(fd_, bytes) && read_all(fd_, &done, 1)) {
+      ++served_;
+      return true;
+    }
+    retire();  // it died on this input
+    return false;
+  }
+
+ private:
+  bool start(int keep_closed) {
+    int fds[2];
+    if (socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, fds) != 0) return false;
+    const pid_t pid = fork();
+    if (pid < 0) {
+      close(fds[0]);
+      close(fds[1]);
+      return false;
+    }
+    if (pid == 0) {
+      close(keep_closed);
+      close(fds[0]);
+      serve_reads(fds[1]);
+    }
+    close(fds[1]);
+    pid_ = pid;
+    fd_ = fds[0];
+    served_ = 0;
+    return true;
+  }
+
+  void retire() {
+    close(fd_);  // a living reader sees the end of its input and exits
+    int status = 0;
+    while (waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
+    }
+    fd_ = -1;
+    pid_ = -1;
+  }
+
+  pid_t pid_ = -1;
+  int fd_ = -1;
+  int served_ = 0;
+};
+
+// Forking the fuzzer costs more than reading an input: copying the page tables of a process that
+// holds the corpus and the sanitizers' shadow memory. So a small process, forked once before
+// libFuzzer loads anything (the zygote), forks the readers instead. It serves requests on a
+// socket: an input (send_input) in, one byte out (1: the reader survived it). It ends when the
+// fuzzer closes the socket. Without it the fuzzer forks a child per input itself.
 int zygote_socket = -1;
 
 [[noreturn]] void serve(int fd) {
 #ifdef NEUROTILE_FUZZ_SANITIZED
   __sanitizer_set_death_callback(nullptr);
 #endif
+  // Every reader would otherwise initialise the HDF5 library anew (its first call does).
+  // Initialised here, once, each reader inherits it.
+  (void)H5open();
+  Reader reader;
   std::string input;
-  for (;;) {
-    uint64_t size = 0;
-    if (!read_all(fd, &size, sizeof size)) _exit(0);
-    input.resize(size);
-    if (size > 0 && !read_all(fd, input.data(), size)) _exit(0);
-    const char answer = survives_in_child(input) ? 1 : 0;
-    if (!write_all(fd, &answer, 1)) _exit(0);
+  while (receive_input(fd, input)) {
+    const char answer = reader.survives(input, fd) ? 1 : 0;
+    if (!write_all(fd, &answer, 1)) break;
   }
+  _exit(0);
 }
 
 void start_zygote() {
@@ -170,14 +280,11 @@ void start_zygote() {
   zygote_socket = fds[0];
 }
 
-// Whether a child reads `bytes` and ends normally (accepted or refused with ir::Error).
+// Whether a reader reads `bytes` and lives (accepted or refused with ir::Error).
 bool hdf5_survives(std::string_view bytes) {
   if (zygote_socket >= 0) {
-    const uint64_t size = bytes.size();
     char answer = 0;
-    if (write_all(zygote_socket, &size, sizeof size) && write_all(zygote_socket, bytes.data(), size) &&
-        read_all(zygote_socket, &answer, 1))
-      return answer == 1;
+    if (send_input(zygote_socket, bytes) && read_all(zygote_socket, &answer, 1)) return answer == 1;
     close(zygote_socket);  // the zygote is gone: fork from here from now on
     zygote_socket = -1;
   }

@@ -35,7 +35,7 @@ class HostileNirCliTest : public ::testing::Test {
 
 TEST_F(HostileNirCliTest, EveryFileOnWhichHdf5FailsIsRefusedCleanlyByInspect) {
   const std::vector<std::string> files = hostile_files();
-  ASSERT_EQ(files.size(), 9u);
+  ASSERT_EQ(files.size(), 10u);
   for (const std::string& file : files) {
     const auto start = std::chrono::steady_clock::now();
     const cli::Result r = cli::run("inspect '" + file + "' --dt 1e-3");
