@@ -10,6 +10,7 @@
 // output row or column with a 0/1 selection `linear` (through a `transpose` for the rows).
 #include <algorithm>
 #include <cstdint>
+#include <initializer_list>
 #include <numeric>
 
 #include "compiler/frontend/nir_lowering.h"
@@ -73,6 +74,15 @@ ir::ValueId keep_every(Lowering& l, ir::ValueId x, int64_t step, bool rows,
   return y;
 }
 
+// A kernel wider than its padded input axis has no output position.
+void require_kernel_fits(const Lowering& l, std::initializer_list<const Axis*> axes) {
+  for (const Axis* a : axes)
+    if (a->n + a->before + a->after < a->effective())
+      l.fail("its kernel (" + std::to_string(a->effective()) + " wide with dilation) is larger " +
+             "than its input axis of " + std::to_string(a->n) + " padded by " +
+             std::to_string(a->before) + " + " + std::to_string(a->after));
+}
+
 // The conv2d of `x` [C, H, W] with `weight` [Co, Ci/g, kh, kw] and per-axis geometry.
 ir::ValueId emit_conv(Lowering& l, ir::ValueId x, const ir::Tensor& weight,
                       const ir::Tensor* bias, Axis h, Axis w, int64_t groups,
@@ -82,11 +92,7 @@ ir::ValueId emit_conv(Lowering& l, ir::ValueId x, const ir::Tensor& weight,
   const int64_t co = weight.shape[0], ci = weight.shape[1];
   const int64_t kh = h.effective() + 2 * pad - h.before - h.after;
   const int64_t kw = w.effective() + 2 * pad - w.before - w.after;
-  for (const Axis* a : {&h, &w})
-    if (a->n + a->before + a->after < a->effective())
-      l.fail("its kernel (" + std::to_string(a->effective()) + " wide with dilation) is larger " +
-             "than its input axis of " + std::to_string(a->n) + " padded by " +
-             std::to_string(a->before) + " + " + std::to_string(a->after));
+  require_kernel_fits(l, {&h, &w});
   l.require_elements({co, ci, kh, kw}, "its kernel, dilated and padded as one conv2d weight,");
   ir::Tensor k = ir::make_tensor({co, ci, kh, kw}, 0.0, ir::DType::f64);
   const int64_t h0 = pad - h.before, w0 = pad - w.before;
@@ -188,6 +194,8 @@ ir::ValueId pool(Lowering& l, bool average) {
     if (s < 1) l.fail("parameter 'stride' must be >= 1, got " + std::to_string(s));
   Axis h{xs[1], k[0], stride[0], 1, 0, 0}, w{xs[2], k[1], stride[1], 1, 0, 0};
   read_padding(l, {&h, &w}, 0);
+  // Before the kernel is made: its size comes from parameters, not from data the file holds.
+  require_kernel_fits(l, {&h, &w});
   const int64_t c = xs[0];
   l.require_elements({c, 1, k[0], k[1]}, "its pooling kernel, as one conv2d weight,");
   ir::Tensor weight = ir::make_tensor({c, 1, k[0], k[1]},

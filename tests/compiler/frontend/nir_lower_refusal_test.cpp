@@ -88,3 +88,16 @@ TEST(NirLowerRefusal, AConvWhoseDilatedKernelPassesTheTensorLimitIsRefused) {
       "[1, 1, 40001, 40001]",
       "limit of 134217728 elements"});
 }
+
+// A pooling kernel is made from its parameters alone: one wider than its padded input is refused
+// before it is made (the nir fuzz target's SumPool2d of kernel 3 302 246 x 2 on an input of 4 x 4
+// asked for 211 MB first). Here the kernel would also pass the per-tensor limit, so the words
+// show which check came first.
+TEST(NirLowerRefusal, APoolKernelWiderThanItsPaddedInputIsRefusedBeforeItIsMade) {
+  for (const char* type : {"SumPool2d", "AvgPool2d"})
+    error_of([type] {
+      lower(chain({4, 4, 4}, {node("pool", type, {{"kernel_size", vec({1e9, 2})}})}, {4, 1, 2}));
+    }, {"NIR node 'pool' (" + std::string(type) + ")",
+        "its kernel (1000000000 wide with dilation) is larger than its input axis of 4 padded by "
+        "0 + 0"});
+}
