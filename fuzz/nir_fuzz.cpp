@@ -171,11 +171,12 @@ bool receive_input(int fd, std::string& input) {
 // limits, and answers one byte per input once the read returned. When HDF5 crashes, loops or
 // allocates past the limit, the reader dies and the input counts as not survived; a new reader is
 // forked for the next. A reader is retired after kReadsPerReader inputs: a long-lived one maps
-// more and more memory, where a wild read inside HDF5 finds something to read instead of
-// crashing as it would in the fuzzer's process (a reader of 1 000 inputs let such a file through
-// to the fuzzer, docs/reliability.md). Retired after 10, the target runs at about three times the
-// rate of a child per input.
-constexpr int kReadsPerReader = 10;
+// more and more memory and its HDF5 keeps more of what earlier files left, so a wild read inside
+// HDF5 can find something to read where the fuzzer's own process would crash, or the other way
+// round (docs/reliability.md: such an input crashes the fuzzer's process inside libhdf5 and is
+// HDF5's, not neurotile's). A hundred inputs a reader keeps most of the speed (a reader for 10,
+// 50 and 1 000 inputs: 101, 115 and 125 executions a second, against 36 for a child per input).
+constexpr int kReadsPerReader = 100;
 
 [[noreturn]] void serve_reads(int fd) {
   become_reader();
