@@ -58,7 +58,16 @@ const ir::Tensor* Lowering::numeric(const std::string& key, bool required) const
   return &t;
 }
 
+void Lowering::check_per_element(const std::string& key, const ir::Shape& shape) const {
+  const ir::Tensor& t = *numeric(key, true);
+  if (t.numel() != ir::numel(shape) && !broadcasts(t.shape, shape))
+    fail("parameter '" + key + "' has shape " + ir::shape_string(t.shape) +
+         ", which does not fit the node's " + ir::shape_string(shape) +
+         " neurons (give one value, or one per neuron)");
+}
+
 ir::Tensor Lowering::per_element(const std::string& key, const ir::Shape& shape) const {
+  check_per_element(key, shape);  // before the tensor of every neuron is made
   const ir::Tensor& t = *numeric(key, true);
   ir::Tensor out = ir::make_tensor(shape, 0.0, ir::DType::f64);
   const int64_t n = ir::numel(shape);
@@ -66,10 +75,6 @@ ir::Tensor Lowering::per_element(const std::string& key, const ir::Shape& shape)
     out.data = t.data;
     return out;
   }
-  if (!broadcasts(t.shape, shape))
-    fail("parameter '" + key + "' has shape " + ir::shape_string(t.shape) +
-         ", which does not fit the node's " + ir::shape_string(shape) +
-         " neurons (give one value, or one per neuron)");
   // Broadcast: the source index of each output element, axis by axis from the last.
   const size_t offset = shape.size() - t.shape.size();
   for (int64_t i = 0; i < n; ++i) {

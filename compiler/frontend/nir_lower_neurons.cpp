@@ -9,6 +9,8 @@
 // a non-spiking neuron's output v = g v' is scaled back.
 #include <cmath>
 #include <cstdint>
+#include <string>
+#include <vector>
 
 #include "compiler/frontend/nir_lowering.h"
 #include "ir/error.h"
@@ -68,11 +70,33 @@ ir::Tensor map2(const ir::Tensor& a, const ir::Tensor& b, double (*f)(double, do
 double times(double a, double b) { return a * b; }
 double over(double a, double b) { return a / b; }
 
+// The parameters a neuron of kind `k` reads per neuron, in the order the lowering reads them.
+std::vector<std::string> per_neuron_keys(const Lowering& l, const Kind& k) {
+  std::vector<std::string> keys;
+  if (k.integrates) {
+    keys.push_back("r");
+    if (k.leaky) {
+      keys.push_back(k.synaptic ? "tau_mem" : "tau");
+      keys.push_back("v_leak");
+      if (k.synaptic) keys.insert(keys.end(), {"tau_syn", "w_in"});
+    }
+  }
+  if (k.spiking) {
+    keys.push_back(k.integrates ? "v_threshold" : "threshold");
+    if (l.has("v_reset")) keys.push_back("v_reset");
+  }
+  return keys;
+}
+
 ir::ValueId neuron(Lowering& l) {
   const Kind k = kind_of(l.node().type);
   ir::ValueId x = l.input();
   const ir::Shape shape = l.shape(x);
   const int64_t n = ir::numel(shape);
+  // Every parameter is checked against the neurons before a tensor of every neuron is made: a
+  // file of a few KiB can declare 2^27 neurons (the nir fuzz target's [4, 4, 8 355 844] with an
+  // `r` of [4, 4, 4] made 5 GB of such tensors before the shape of `r` was refused).
+  for (const std::string& key : per_neuron_keys(l, k)) l.check_per_element(key, shape);
   ir::Tensor ones = ir::make_tensor(shape, 1.0, ir::DType::f64);
   ir::Tensor alpha_mem = ones, gain = ones, bias = ir::make_tensor(shape, 0.0, ir::DType::f64);
   std::optional<ir::Tensor> alpha_syn;

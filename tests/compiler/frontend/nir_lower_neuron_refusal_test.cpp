@@ -81,3 +81,22 @@ TEST(NirLowerParamRefusal, NeuronsWithoutDtAskForIt) {
 }
 
 }  // namespace
+
+// A file of a few KiB can declare 2^27 neurons; a parameter that does not fit them is refused
+// before any tensor of every neuron is made (the nir fuzz target's IF of [4, 4, 8 355 844] with
+// an `r` of [4, 4, 4] made 5 GB first; fuzz/regressions/nir/neuron_parameter_misfit_2e27.nir,
+// which the fuzz step replays under its 128 MiB allocation limit). So the shape of every
+// parameter is refused before the value of any: a gain r <= 0 is found only in the tensor of
+// every neuron.
+TEST(NirLowerParamRefusal, EveryParameterShapeIsCheckedBeforeAnyTensorOfEveryNeuronIsMade) {
+  error_of([] {
+    lower(chain({4, 4, 8355844},
+                {node("if1", "IF", {{"r", tensor({4, 4, 4}, std::vector<double>(64, 1.0))},
+                                    {"v_threshold", scalar(1)}})},
+                {4, 4, 8355844}));
+  }, {"NIR node 'if1' (IF)", "parameter 'r' has shape [4, 4, 4]", "[4, 4, 8355844] neurons"});
+  error_of([] {
+    lower(chain({2}, {node("if1", "IF", {{"r", scalar(-1)}, {"v_threshold", vec({1, 1, 1})}})},
+                {2}));
+  }, {"NIR node 'if1' (IF)", "parameter 'v_threshold' has shape [3]", "[2] neurons"});
+}
