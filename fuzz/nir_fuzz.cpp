@@ -170,13 +170,22 @@ bool receive_input(int fd, std::string& input) {
 // reader that lives for a few inputs is faster: it reads input after input, each under the same
 // limits, and answers one byte per input once the read returned. When HDF5 crashes, loops or
 // allocates past the limit, the reader dies and the input counts as not survived; a new reader is
-// forked for the next. A reader is retired after kReadsPerReader inputs: a long-lived one maps
+// forked for the next. A reader is retired after reads_per_reader() inputs. A long-lived one maps
 // more and more memory and its HDF5 keeps more of what earlier files left, so a wild read inside
-// HDF5 can find something to read where the fuzzer's own process would crash, or the other way
-// round (docs/reliability.md: such an input crashes the fuzzer's process inside libhdf5 and is
-// HDF5's, not neurotile's). A hundred inputs a reader keeps most of the speed (a reader for 10,
-// 50 and 1 000 inputs: 101, 115 and 125 executions a second, against 36 for a child per input).
-constexpr int kReadsPerReader = 100;
+// HDF5 can find something to read where the fuzzer's own process would crash (docs/reliability.md:
+// such an input crashes the fuzzer's process inside libhdf5 and is HDF5's, not neurotile's). So
+// the default is a fresh reader for every input (36 executions a second), as faithful as a child
+// can be, for runs that stop at the first crash (CI); a long run that records crashes and goes on
+// sets NEUROTILE_NIR_FUZZ_READS_PER_READER (100 in the recorded run: readers of 10, 50 and 1 000
+// inputs ran at 101, 115 and 125 executions a second).
+int reads_per_reader() {
+  static const int n = [] {
+    const char* v = std::getenv("NEUROTILE_NIR_FUZZ_READS_PER_READER");
+    const long parsed = v ? std::atol(v) : 1;
+    return parsed >= 1 && parsed <= 1000000 ? static_cast<int>(parsed) : 1;
+  }();
+  return n;
+}
 
 [[noreturn]] void serve_reads(int fd) {
   become_reader();
@@ -194,7 +203,7 @@ class Reader {
   // Whether the reader read `bytes` and lived. `keep_closed` is a descriptor the reader must not
   // hold (the zygote's end of the fuzzer's socket).
   bool survives(std::string_view bytes, int keep_closed) {
-    if (fd_ >= 0 && served_ >= kReadsPerReader) retire();
+    if (fd_ >= 0 && served_ >= reads_per_reader()) retire();
     if (fd_ < 0 && !start(keep_closed)) return survives_in_child(bytes);
     char done = 0;
     if (send_input(fd_, bytes) && read_all(fd_, &done, 1)) {
