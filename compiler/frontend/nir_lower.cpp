@@ -58,17 +58,18 @@ const ir::Tensor* Lowering::numeric(const std::string& key, bool required) const
   return &t;
 }
 
-void Lowering::check_per_element(const std::string& key, const ir::Shape& shape) const {
+const ir::Tensor& Lowering::check_per_element(const std::string& key,
+                                              const ir::Shape& shape) const {
   const ir::Tensor& t = *numeric(key, true);
   if (t.numel() != ir::numel(shape) && !broadcasts(t.shape, shape))
     fail("parameter '" + key + "' has shape " + ir::shape_string(t.shape) +
          ", which does not fit the node's " + ir::shape_string(shape) +
          " neurons (give one value, or one per neuron)");
+  return t;
 }
 
 ir::Tensor Lowering::per_element(const std::string& key, const ir::Shape& shape) const {
-  check_per_element(key, shape);  // before the tensor of every neuron is made
-  const ir::Tensor& t = *numeric(key, true);
+  const ir::Tensor& t = check_per_element(key, shape);  // before the tensor of every neuron
   ir::Tensor out = ir::make_tensor(shape, 0.0, ir::DType::f64);
   const int64_t n = ir::numel(shape);
   if (t.numel() == n) {

@@ -70,19 +70,23 @@ ir::Tensor map2(const ir::Tensor& a, const ir::Tensor& b, double (*f)(double, do
 double times(double a, double b) { return a * b; }
 double over(double a, double b) { return a / b; }
 
+// The names of the membrane time constant and of the threshold, which differ by kind.
+const char* tau_key(const Kind& k) { return k.synaptic ? "tau_mem" : "tau"; }
+const char* threshold_key(const Kind& k) { return k.integrates ? "v_threshold" : "threshold"; }
+
 // The parameters a neuron of kind `k` reads per neuron, in the order the lowering reads them.
 std::vector<std::string> per_neuron_keys(const Lowering& l, const Kind& k) {
   std::vector<std::string> keys;
   if (k.integrates) {
     keys.push_back("r");
     if (k.leaky) {
-      keys.push_back(k.synaptic ? "tau_mem" : "tau");
+      keys.push_back(tau_key(k));
       keys.push_back("v_leak");
       if (k.synaptic) keys.insert(keys.end(), {"tau_syn", "w_in"});
     }
   }
   if (k.spiking) {
-    keys.push_back(k.integrates ? "v_threshold" : "threshold");
+    keys.push_back(threshold_key(k));
     if (l.has("v_reset")) keys.push_back("v_reset");
   }
   return keys;
@@ -105,7 +109,7 @@ ir::ValueId neuron(Lowering& l) {
   } else {
     const ir::Tensor r = positive_gain(l, "r", shape);
     if (k.leaky) {
-      const ir::Tensor h = step_ratio(l, k.synaptic ? "tau_mem" : "tau", shape);
+      const ir::Tensor h = step_ratio(l, tau_key(k), shape);
       const ir::Tensor v_leak = l.per_element("v_leak", shape);
       gain = map2(h, r, times);
       if (k.synaptic) {
@@ -128,7 +132,7 @@ ir::ValueId neuron(Lowering& l) {
   std::map<std::string, std::string> params;
   const std::string& name = l.node().name;
   if (k.spiking) {
-    const ir::Tensor theta = l.per_element(k.integrates ? "v_threshold" : "threshold", shape);
+    const ir::Tensor theta = l.per_element(threshold_key(k), shape);
     params["v_threshold"] = l.param("v_threshold", map2(theta, gain, over));
     if (l.has("v_reset"))
       params["v_reset"] = l.param("v_reset", map2(l.per_element("v_reset", shape), gain, over));

@@ -38,8 +38,9 @@ class Lowering {
   const ir::Tensor* numeric(const std::string& key, bool required) const;
   // A numeric parameter broadcast (NumPy rules, or the same element count) to `shape`.
   ir::Tensor per_element(const std::string& key, const ir::Shape& shape) const;
-  // Whether per_element(key, shape) would fit, without making anything: the error it would give.
-  void check_per_element(const std::string& key, const ir::Shape& shape) const;
+  // Whether per_element(key, shape) would fit, without making anything: the error it would give,
+  // or the parameter.
+  const ir::Tensor& check_per_element(const std::string& key, const ir::Shape& shape) const;
   // `x`, an element of parameter `key`, as an integer: an error naming the key unless it is a
   // whole number within ±kMaxIntegerParameter.
   int64_t whole(double x, const std::string& key) const;
